@@ -13,8 +13,9 @@ def run(ns) -> int:
     Parameters
     ----------
     ns : argparse.Namespace
-        Parsed command line: ``config``, ``set``, ``json`` and ``scenarios`` (None: the default
-        scenario file).
+        Parsed command line: ``config``, ``set``, ``json``, ``scenarios`` (None: the default
+        scenario file) and ``duty`` (``drives``: the weights of the packaged drives; ``file``:
+        the scenario file's own).
 
     Returns
     -------
@@ -24,7 +25,7 @@ def run(ns) -> int:
     from mltd_opt.paper.codesign_section import codesign_cli_payload
 
     cfg = load_cfg(ns)
-    d = codesign_cli_payload(cfg, ns.scenarios)
+    d = codesign_cli_payload(cfg, ns.scenarios, duty=ns.duty)
     status = str(d.get("status", "failed"))
     reason = str(d.get("reason", "") or d.get("codesign_status", "") or "")
     d["status"], d["reason"] = status, d.get("reason", reason if status != "ok" else "")
@@ -54,8 +55,19 @@ def run(ns) -> int:
 
 def _arguments(p) -> None:
     """The options of ``codesign`` (``p``: its parser)."""
+    from mltd_opt.codesign.duty import DEFAULT_DUTY, DUTIES
+
     p.add_argument(
         "--scenarios", help="scenario TOML file (default: the shipped scenarios_default.toml)"
+    )
+    p.add_argument(
+        "--duty",
+        choices=DUTIES,
+        default=DEFAULT_DUTY,
+        help="where the energy weights come from: 'drives' (default: the distance shares of "
+        "the 28 real drives, UDDS and HWFET per speed x |a_y| x a_x band, min_energy policy) "
+        "or 'file' (the scenario file's speeds x turns); the file always gives the "
+        "requirements and bounds",
     )
 
 

@@ -46,16 +46,21 @@ Model (the same functions as the rest of the package, evaluated on SX)
   (:func:`~mltd_opt.analysis.performance.straight_requirement_rows`);
   ``0-100 km/h time`` and ``80-120 km/h time``: the limit minus the smooth surrogate of the
   full-load time integration (conservative, within 0.5 %); ``accel``: the DM holds
-  ``zeta*`` of every scenario turn while accelerating at ``dm_accel_mps2`` (1 m/s^2);
-  ``cruise``: every scenario's M and DM operating point inside its envelope with the
+  ``zeta*`` of every limit turn of the file (its speeds and turns with weight) while
+  accelerating at ``dm_accel_mps2`` (1 m/s^2); ``cruise``: every scenario's M and DM
+  operating point that carries distance inside its envelope with the
   fractional margin ``envelope_margin``; ``housing PR ring`` / ``housing PL ring``: each
   ring's outer diameter (module x teeth, sun at 18 teeth) within the housing of
   :class:`~mltd_opt.drivetrain.gear_geometry.GearGeometry` [mm] (what bounds k_r);
   ``dm_power_cap``, ``dm_power_floor``, ``dm_torque_cap`` (the epsilon of the Pareto sweep).
 * **Bounds** (:class:`Bounds`): loose boxes on the ratios, ``r_m`` and the scales.
-* **Duty**: the scenario weights (share of the distance per speed and turn) are the one
-  place a duty enters; a duty from real drives (weights from drive cycles) plugs in as
-  another :class:`ScenarioSet` (not built here).
+* **Duty**: the scenario weights (share of the distance per condition) are the one place a
+  duty enters. ``--duty file``: the scenario file's speeds x turns. ``--duty drives`` (the
+  default of ``mltd-opt codesign`` and the report; :mod:`~mltd_opt.codesign.duty`): the
+  distance shares of the packaged drives and cycles per speed x |a_y| x a_x band, each bin at
+  its distance-weighted mean condition with the ``min_energy`` policy's split; the file then
+  gives only the requirements, bounds and the limit turns of the ``accel`` rows. A
+  :class:`CodesignProblem` built without a scenario set uses the file.
 
 Parameters of the NLP (:data:`PARAMETERS`) are CasADi parameters, so their sensitivities
 ``d f*/d p`` come from the multipliers at the optimum (:attr:`CodesignResult.sensitivities`).
@@ -69,6 +74,8 @@ Modules
   :class:`Requirements` (the NLP's parameters).
 * :mod:`~mltd_opt.codesign.scenarios`: :class:`ScenarioSet` (TOML, validated with
   :mod:`mltd_opt.schema`) and the design-independent :class:`ScenarioPoints`.
+* :mod:`~mltd_opt.codesign.duty`: the duty from driving (:func:`drive_scenarios`,
+  :func:`codesign_scenarios`).
 * :mod:`~mltd_opt.codesign.design`: :class:`Design`, :class:`Evaluation`,
   :class:`CodesignResult` (with a :class:`~mltd_opt.status.Status` and a ``reason``).
 * :mod:`~mltd_opt.codesign.nlp`: the NLP on CasADi symbols.
@@ -85,6 +92,16 @@ from __future__ import annotations
 
 from mltd_opt.codesign.binding import binding_constraints, requirement_sensitivities
 from mltd_opt.codesign.design import CodesignResult, Design, Evaluation
+from mltd_opt.codesign.duty import (
+    DEFAULT_DUTY,
+    DUTIES,
+    DutyBins,
+    bin_samples,
+    codesign_scenarios,
+    drive_samples,
+    drive_scenarios,
+    duty_points,
+)
 from mltd_opt.codesign.integer import IntegerDesign, integer_designs, paper_teeth, teeth_candidates
 from mltd_opt.codesign.nlp import IPOPT_OPTIONS, neutral_motor_torque
 from mltd_opt.codesign.pareto import NonNeutralStudy, ParetoFront, non_neutral_study, pareto_front
@@ -110,6 +127,14 @@ __all__ = [
     "default_scenarios_path",
     "load_scenarios",
     "scenario_points",
+    "DUTIES",
+    "DEFAULT_DUTY",
+    "DutyBins",
+    "drive_samples",
+    "bin_samples",
+    "duty_points",
+    "drive_scenarios",
+    "codesign_scenarios",
     "Design",
     "Evaluation",
     "CodesignResult",

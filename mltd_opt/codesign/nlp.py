@@ -224,6 +224,7 @@ def build_nlp(
     mu: float = 1.1,
     geometry: GearGeometry | None = None,
     sun_min: int = SUN_MIN_TEETH,
+    limit_points: ScenarioPoints | None = None,
 ) -> CodesignNLP:
     """Build the co-design NLP for one vehicle, traction motor, battery and scenario set.
 
@@ -249,6 +250,9 @@ def build_nlp(
         Module, ring rim and housing of the packaging rows (default the defaults).
     sun_min : int
         Sun teeth of the packaging rows (default :data:`SUN_MIN_TEETH`).
+    limit_points : ScenarioPoints, optional
+        The limit turns on which the DM holds zeta* while accelerating (the rows ``accel``);
+        default ``points`` (a duty from drives has its own energy points).
 
     Returns
     -------
@@ -322,31 +326,33 @@ def build_nlp(
     ):
         rows.append(par[key] - drive.acceleration_time_quadrature_s(v0, v1))  # [s]
         names.append(label)
-    # the DM holds zeta* of every scenario turn while accelerating at a_x (margin 0)
-    f_acc = ca.DM(points.tractive_force_n) + veh.mass_kg * par["dm_accel_mps2"]
+    # the DM holds zeta* of every limit turn while accelerating at a_x (margin 0)
+    lim = points if limit_points is None else limit_points
+    f_acc = ca.DM(lim.tractive_force_n) + veh.mass_kg * par["dm_accel_mps2"]
     t_acc = neutral_motor_torque(ring_gear, f_acc, rw) / r_m
     for i, turn in enumerate(TURNS):
         if turn == "straight":
             continue
         op = mgt.operating_point(
-            gear, ca.DM(points.omega_wl[i]), ca.DM(points.omega_wr[i]), t_acc, ca.DM(points.zeta[i])
+            gear, ca.DM(lim.omega_wl[i]), ca.DM(lim.omega_wr[i]), t_acc, ca.DM(lim.zeta[i])
         )
         t_row, p_row, _ = envelope_rows(dm, op.t_dm, op.omega_dm, 0.0)
         for kind, row in (("torque", t_row), ("power", p_row)):
+            for j in range(lim.speed_mps.size):
+                if lim.weights[i, j] <= 0:
+                    continue
+                rows.append(row[j])
+                names.append(f"accel {turn} {MPS_TO_KMH * lim.speed_mps[j]:g} km/h: DM {kind}")
+
+    # every cruise operating point that carries distance inside the envelopes with the margin
+    labels = points.column_labels()
+    for i, (turn, op) in enumerate(zip(TURNS, ops, strict=True)):
+        for tag, kind, row in _machine_rows(motor, dm, op, margin):
             for j in range(n):
                 if points.weights[i, j] <= 0:
                     continue
                 rows.append(row[j])
-                names.append(f"accel {turn} {MPS_TO_KMH * points.speed_mps[j]:g} km/h: DM {kind}")
-
-    # every cruise operating point inside the envelopes with the margin
-    for turn, op in zip(TURNS, ops, strict=True):
-        for tag, kind, row in _machine_rows(motor, dm, op, margin):
-            for j in range(n):
-                rows.append(row[j])
-                names.append(
-                    f"cruise {turn} {MPS_TO_KMH * points.speed_mps[j]:g} km/h: {tag} {kind}"
-                )
+                names.append(f"cruise {turn} {labels[j]}: {tag} {kind}")
     # packaging: each ring's outer diameter within the housing [mm]
     for label, ratio in (("PR", k_r), ("PL", -k_l)):
         rows.append(

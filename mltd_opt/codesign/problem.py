@@ -18,6 +18,7 @@ from mltd_opt.analysis.energy import battery_pack
 from mltd_opt.analysis.performance import LongitudinalDrive, battery_limit_w
 from mltd_opt.analysis.powertrain import TURNS, traction_motor
 from mltd_opt.codesign.design import CodesignResult, Design, Evaluation, base_dm
+from mltd_opt.codesign.duty import duty_points
 from mltd_opt.codesign.nlp import (
     F_SCALE,
     IPOPT_OPTIONS,
@@ -114,8 +115,12 @@ class CodesignProblem:
         Impose the neutral-split equality ``k_l + k_r + 2 = 0`` (row ``neutral_split``).
         Without it ``k_l`` is free within its bounds and the DM must work in straight driving.
     points : ScenarioPoints, optional
-        Precomputed :func:`scenario_points` of ``cfg`` and ``scenarios`` (to share them
-        between problems); default computed here.
+        Precomputed energy scenarios of ``cfg`` and ``scenarios`` (to share them between
+        problems): :func:`scenario_points`, or with a drive duty
+        :func:`~mltd_opt.codesign.duty.duty_points`; default computed here.
+    limit_points : ScenarioPoints, optional
+        Precomputed limit turns of the DM requirement (:func:`scenario_points`); default
+        ``points`` for the file's duty, else computed here.
     ipopt_options : dict, optional
         Merged over :data:`~mltd_opt.codesign.nlp.IPOPT_OPTIONS`.
     geometry : GearGeometry, optional
@@ -143,12 +148,19 @@ class CodesignProblem:
         points: ScenarioPoints | None = None,
         ipopt_options: dict | None = None,
         geometry: GearGeometry | None = None,
+        limit_points: ScenarioPoints | None = None,
     ):
         self.cfg = cfg
         self.scenarios = scenarios or load_scenarios()
         self.neutral = bool(neutral)
         self.bounds = bounds or self.scenarios.bounds
-        self.points = points or scenario_points(cfg, self.scenarios)
+        duty = self.scenarios.duty
+        if duty is None:
+            self.points = points or limit_points or scenario_points(cfg, self.scenarios)
+            self.limit_points = limit_points or self.points
+        else:
+            self.points = points or duty_points(cfg, duty)
+            self.limit_points = limit_points or scenario_points(cfg, self.scenarios)
         self.motor = traction_motor(cfg)
         self.pack = battery_pack(cfg)
         self.geometry = geometry or getattr(cfg, "gear_geometry", None) or GearGeometry()
@@ -164,6 +176,7 @@ class CodesignProblem:
             ipopt_options=self._opts,
             mu=self.scenarios.mu,
             geometry=self.geometry,
+            limit_points=self.limit_points,
         )
         self.constraints = self._nlp.constraints
         self.own_performance = self._own_performance()
@@ -192,6 +205,7 @@ class CodesignProblem:
             ipopt_options=self._opts,
             points=self.points,
             geometry=self.geometry,
+            limit_points=self.limit_points,
         )
 
     # ---- parameters ----------------------------------------------------------------------

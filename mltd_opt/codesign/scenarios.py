@@ -18,6 +18,7 @@ import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -91,6 +92,10 @@ class ScenarioSet:
         Bounds of the design variables.
     source : str
         Where the set came from.
+    duty : DutyBins, optional
+        A duty from driving (:func:`mltd_opt.codesign.duty.drive_scenarios`): its bins replace
+        the speeds x turns as the energy scenarios; the speeds and turns then only give the
+        limit turns of the DM requirement. None (the file's own duty): the speeds x turns.
     """
 
     name: str
@@ -103,6 +108,7 @@ class ScenarioSet:
     requirements: Requirements = field(default_factory=Requirements)
     bounds: Bounds = field(default_factory=Bounds)
     source: str = ""
+    duty: Any = None
 
     def __post_init__(self):
         if not len(self.speeds_kmh):
@@ -127,7 +133,10 @@ class ScenarioSet:
         object.__setattr__(self, "mu", check_number("mu", self.mu, *MU_RANGE))
 
     def weights(self) -> np.ndarray:
-        """Normalised weights (3, n): rows ``TURNS``, columns speeds; they sum to 1 [-].
+        """Normalised weights (3, n) of the file's speeds x turns; they sum to 1 [-].
+
+        Rows ``TURNS``, columns speeds. With a ``duty`` these weight only the limit turns of
+        the DM requirement; the energy weights are ``duty.weights``.
 
         Returns
         -------
@@ -255,6 +264,8 @@ class ScenarioPoints:
         Cornering solver status per speed.
     geometry_physical : ndarray (n,) of bool
         Turn radius above the wheelbase.
+    labels : tuple of str, optional
+        Name of each column in the constraint rows; default its speed (``"60 km/h"``).
     """
 
     speed_mps: np.ndarray
@@ -267,11 +278,22 @@ class ScenarioPoints:
     ay_opt_mps2: np.ndarray
     status: tuple
     geometry_physical: np.ndarray
+    labels: tuple = ()
 
     @property
     def speed_kmh(self) -> np.ndarray:
         """Speeds [km/h]."""
         return MPS_TO_KMH * self.speed_mps
+
+    def column_labels(self) -> tuple:
+        """Name of each column: ``labels``, or the speed (``"60 km/h"``).
+
+        Returns
+        -------
+        tuple of str
+            One per column.
+        """
+        return self.labels or tuple(f"{v:g} km/h" for v in self.speed_kmh)
 
 
 def scenario_points(cfg: Config, scenarios: ScenarioSet) -> ScenarioPoints:

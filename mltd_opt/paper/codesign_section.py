@@ -10,17 +10,22 @@ from __future__ import annotations
 
 import math
 import time
+from collections import Counter
 from pathlib import Path
 
 from mltd_opt import codesign as cd
+from mltd_opt.codesign.duty import DEFAULT_DUTY, codesign_scenarios
 from mltd_opt.codesign.integer import paper_geometry
 from mltd_opt.config import Config
+from mltd_opt.paper.codesign_duty import duty_note, duty_rows, other_duty
 from mltd_opt.paper.report import Row, Section
 
 __all__ = ["section_codesign", "codesign_cli_payload", "run_codesign"]
 
 
-def run_codesign(cfg: Config, scenarios_path=None, *, quick: bool = False) -> dict:
+def run_codesign(
+    cfg: Config, scenarios_path=None, *, quick: bool = False, duty: str = DEFAULT_DUTY
+) -> dict:
     """Everything the section and the CLI need, computed once.
 
     Parameters
@@ -31,19 +36,24 @@ def run_codesign(cfg: Config, scenarios_path=None, *, quick: bool = False) -> di
         Scenario TOML; default ``mltd_opt/data/scenarios_default.toml``.
     quick : bool
         Fewer integer candidates and sweep points.
+    duty : str
+        ``"drives"`` (default) or ``"file"``: the energy weights
+        (:func:`mltd_opt.codesign.duty.codesign_scenarios`); the other duty is solved once
+        more for the comparison (``other_duty``).
 
     Returns
     -------
     dict
-        ``problem``, ``optimum``, ``baseline`` (Evaluation of the config's design),
-        ``table2_gears`` (config's k_r, k_l fixed, r_m and DM re-optimised), ``integer``
-        (IntegerDesigns that pass the gear checks, best first), ``integer_failing`` (those
-        that do not), ``paper_teeth`` (PlanetaryCheck of PR, PL), ``paper_geometry``
-        (:func:`mltd_opt.codesign.integer.paper_geometry`), ``front`` (DM torque vs
-        energy), ``non_neutral``, ``seconds``.
+        ``duty``, ``scenarios``, ``problem``, ``optimum``, ``baseline`` (Evaluation of the
+        config's design), ``table2_gears`` (config's k_r, k_l fixed, r_m and DM
+        re-optimised), ``integer`` (IntegerDesigns that pass the gear checks, best first),
+        ``integer_failing`` (those that do not), ``paper_teeth`` (PlanetaryCheck of PR,
+        PL), ``paper_geometry`` (:func:`mltd_opt.codesign.integer.paper_geometry`),
+        ``front`` (DM torque vs energy), ``non_neutral``, ``other_duty``
+        (:func:`~mltd_opt.paper.codesign_duty.other_duty`), ``seconds``.
     """
     t0 = time.perf_counter()
-    scen = cd.load_scenarios(scenarios_path)
+    scen = codesign_scenarios(cfg, duty, scenarios_path)
     prob = cd.CodesignProblem(cfg, scen)
     opt = prob.solve()
     base = prob.evaluate(cd.Design.from_config(cfg))
@@ -54,6 +64,7 @@ def run_codesign(cfg: Config, scenarios_path=None, *, quick: bool = False) -> di
     front = cd.pareto_front(prob, opt, n_points=4 if quick else 8)
     nn = cd.non_neutral_study(prob, opt, offsets=(-0.3, 0.3) if quick else (-0.3, -0.1, 0.1, 0.3))
     return {
+        "duty": duty,
         "scenarios": scen,
         "problem": prob,
         "optimum": opt,
@@ -65,6 +76,7 @@ def run_codesign(cfg: Config, scenarios_path=None, *, quick: bool = False) -> di
         "paper_geometry": paper_geometry(cfg),
         "front": front,
         "non_neutral": nn,
+        "other_duty": other_duty(cfg, prob, duty, scenarios_path),
         "seconds": time.perf_counter() - t0,
     }
 
@@ -103,7 +115,7 @@ def _gain(ours: float, paper: float, unit: str) -> str:
     return f"change {d:+.4g} {unit}{rel}"
 
 
-def _metric_rows(opt: cd.Evaluation, base: cd.Evaluation) -> list[Row]:
+def _metric_rows(opt: cd.Evaluation, base: cd.Evaluation, per_speed: bool) -> list[Row]:
     od, bd = opt.design, base.design
     spec = [
         ("k_r", bd.k_r, od.k_r, "-", "single-pinion basic ratio Z_rr/Z_sr"),
@@ -158,7 +170,7 @@ def _metric_rows(opt: cd.Evaluation, base: cd.Evaluation) -> list[Row]:
                 f"optimum {ro['margin']:+.4g} {rb['unit']}",
             )
         )
-    for turn in ("straight", "left", "right"):
+    for turn in ("straight", "left", "right") if per_speed else ():
         for v in (20.0, 60.0, 100.0, 140.0):
             p, o = base.energy_at(turn, v), opt.energy_at(turn, v)
             rows.append(
@@ -286,7 +298,7 @@ def section_codesign(cfg: Config, out: Path, quick: bool) -> Section:
     r = run_codesign(cfg, quick=quick)
     opt, base, t2 = r["optimum"], r["baseline"], r["table2_gears"]
     ev = opt.evaluation
-    rows = _metric_rows(ev, base)
+    rows = _metric_rows(ev, base, per_speed=r["scenarios"].duty is None)
     rows.append(
         Row(
             "co-design: solver status",
@@ -377,6 +389,7 @@ def section_codesign(cfg: Config, out: Path, quick: bool) -> Section:
             f"{nn.free.evaluation.grade_dm_torque_nm:.1f} N m",
         )
     )
+    rows += duty_rows(r)
     fig = plot_pareto(front, base, r["integer"])
     fig.savefig(out / "fig_codesign_pareto.png", dpi=110)
     text = _note(r)
@@ -410,8 +423,9 @@ def _note(r: dict) -> str:
     )
     lines = [
         f"Scenario mix '{scen.name}': {scen.description}. Energy: {scen.soc_label()}. The duty "
-        "enters only through the scenario weights (share of the distance per speed and turn); "
-        "a duty from real drives plugs in as another scenario set.",
+        "enters only through the scenario weights (share of the distance per condition).",
+        "",
+        *duty_note(r),
         "",
         "Stated requirements (defaults: no worse than the paper's car): top speed >= "
         f"{req['top_speed_kmh']:g} km/h and {req['grade_pct']:g} % at "
@@ -428,8 +442,7 @@ def _note(r: dict) -> str:
         "",
         f"Weighted energy: Table 2 {e_b:.3f} Wh/km -> optimum {e_o:.3f} Wh/km "
         f"({100 * (e_o / e_b - 1):+.2f} %). Table 2 violates {len(base.violations)} rows "
-        "(its 6 kW DM cannot vector the limit turns above about 110 km/h, nor hold zeta* "
-        "while accelerating).",
+        f"({_violation_kinds(base)}): its 6 kW DM cannot hold zeta* of the limit turns.",
         "",
         f"Binding at the optimum (multiplier d E*/d c): {binding}.",
         "",
@@ -475,6 +488,12 @@ def _note(r: dict) -> str:
     return "\n".join(lines)
 
 
+def _violation_kinds(ev: cd.Evaluation) -> str:
+    """Violated rows counted by kind, e.g. ``"accel ... DM power x 20"``."""
+    kinds = Counter(f"{k.split()[0]} ... {k.rsplit(': ', 1)[-1]}" for k in ev.violations)
+    return ", ".join(f"{k} x {n}" for k, n in sorted(kinds.items())) or "none"
+
+
 def _status_text(r: cd.CodesignResult) -> str:
     """``ok``, or the status with Ipopt's return status, e.g. ``infeasible (Infeasible_...)``."""
     return str(r.status) if r.success else f"{r.status} ({r.return_status})"
@@ -496,7 +515,7 @@ def _metrics_dict(e: cd.Evaluation) -> dict:
     return out
 
 
-def codesign_cli_payload(cfg: Config, scenarios_path=None) -> dict:
+def codesign_cli_payload(cfg: Config, scenarios_path=None, *, duty: str = DEFAULT_DUTY) -> dict:
     """The JSON contract of ``mltd-opt codesign``.
 
     Parameters
@@ -506,6 +525,8 @@ def codesign_cli_payload(cfg: Config, scenarios_path=None) -> dict:
         baseline.
     scenarios_path : str or Path, optional
         ``--scenarios FILE``; default the default mix.
+    duty : str
+        ``--duty``: ``"drives"`` or ``"file"`` (:func:`mltd_opt.codesign.duty.codesign_scenarios`).
 
     Returns
     -------
@@ -524,9 +545,9 @@ def codesign_cli_payload(cfg: Config, scenarios_path=None) -> dict:
         ``solver`` statistics, ``active_constraints``, ``multipliers`` (d E*/d c of every
         active row and bound), ``binding`` (the same with units),
         ``requirement_sensitivities`` (d E*/d limit, units), ``sensitivities`` and
-        ``scenarios``.
+        ``scenarios`` (with ``duty`` and, for the drives, the distance shares per band).
     """
-    scen = cd.load_scenarios(scenarios_path)
+    scen = codesign_scenarios(cfg, duty, scenarios_path)
     prob = cd.CodesignProblem(cfg, scen)
     opt = prob.solve()
     base = prob.evaluate(cd.Design.from_config(cfg))
@@ -565,5 +586,9 @@ def codesign_cli_payload(cfg: Config, scenarios_path=None) -> dict:
         "speeds_kmh": list(scen.speeds_kmh),
         "turn_weights": scen.turn_weights,
         "soc": list(scen.soc) if isinstance(scen.soc, tuple) else scen.soc,
+        "duty": duty,
     }
+    if scen.duty is not None:
+        out["scenarios"]["duty_shares"] = {a: scen.duty.share(a) for a in ("speed", "ay", "ax")}
+        out["scenarios"]["cycles_km"] = {n: km for n, km, _ in scen.duty.cycles}
     return out
