@@ -522,7 +522,11 @@ def test_cli_payload_contract(paper_cfg):
         assert key in out, key
     assert out["status"] == "ok"
     assert out["baseline"]["k_r"] == pytest.approx(120 / 72)
-    assert out["energy_wh_per_km"] < out["baseline"]["energy_wh_per_km"]
+    # the default duty is the drives'; under it Table 2 is cheaper only because it breaks the
+    # DM requirement (its 6 kW DM cannot hold zeta* of the limit turns while accelerating)
+    assert out["scenarios"]["duty"] == "drives"
+    assert out["feasible"] and not out["baseline"]["feasible"]
+    assert all(v.startswith("accel ") for v in out["baseline"]["violations"])
     d = out["integer_designs"][0]
     assert {"z_rr", "z_sr", "z_rl", "z_sl", "planets", "energy_wh_per_km"} <= set(d)
     assert {"planet_teeth_right", "planet_teeth_left", "geometry_ok", "profile_shift"} <= set(d)

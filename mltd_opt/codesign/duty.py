@@ -107,7 +107,7 @@ class DriveSamples:
     wheel_torque_nm : ndarray
         F_trac R_w [N m] (< 0 braking).
     cycles : tuple
-        ``(name, distance [km], status)`` of every cycle.
+        ``(name, distance [km], status, energy [Wh/km])`` of every cycle, from the simulation.
     policy : str
         Policy of the simulation.
     """
@@ -151,7 +151,7 @@ def cycle_samples(cfg: Config, cycles, policy: str = POLICY) -> DriveSamples:
         parts["distance_m"].append(tr["speed_mps"] * tr["dt_s"])
         for k in keys:
             parts[k].append(np.asarray(tr[k], float))
-        done.append((cyc.name, r.distance_km, r.status))
+        done.append((cyc.name, r.distance_km, r.status, r.energy_wh_per_km))
     cat = {k: np.concatenate(v) if v else np.zeros(0) for k, v in parts.items()}
     return DriveSamples(
         distance_m=cat["distance_m"],
@@ -230,7 +230,7 @@ class DutyBins:
     speed_edges_kmh, ay_edges_mps2, ax_edges_mps2 : tuple of float
         The band edges [km/h, m/s^2, m/s^2].
     cycles : tuple
-        ``(name, distance [km], status)`` of the cycles.
+        ``(name, distance [km], status, energy [Wh/km])`` of the cycles.
     policy : str
         Policy of the simulation.
     """
@@ -252,6 +252,12 @@ class DutyBins:
     def total_distance_m(self) -> float:
         """Distance of every bin together [m]."""
         return float(self.distance_m.sum())
+
+    @property
+    def simulated_energy_wh_per_km(self) -> float:
+        """The cycles' energy from the simulation, pooled by distance [Wh/km] (for comparison)."""
+        km = sum(c[1] for c in self.cycles)
+        return sum(c[1] * c[3] for c in self.cycles) / km if km > 0 else math.nan
 
     @property
     def weights(self) -> np.ndarray:
@@ -433,7 +439,7 @@ def drive_scenarios(cfg: Config, base: ScenarioSet | None = None, names=DEFAULT_
             f"in {bins.distance_m.shape[1]} bins of speed x |a_y| x a_x, {bins.policy} policy"
         ),
         duty=bins,
-        source=f"cycles ({', '.join(n for n, _, _ in bins.cycles)}); limits from {base.source}",
+        source=f"cycles ({', '.join(c[0] for c in bins.cycles)}); limits from {base.source}",
     )
 
 

@@ -154,6 +154,7 @@ def duty_note(r: dict) -> list[str]:
         f"{axis}: " + ", ".join(f"{k} {100 * v:.1f} %" for k, v in bins.share(axis).items())
         for axis in ("speed", "ay", "ax")
     )
+    e_duty, e_sim = s["drives"]["table2_energy_wh_per_km"], bins.simulated_energy_wh_per_km
     lines = [
         f"Duty: this section's is '{r['duty']}' (the default of `mltd-opt codesign --duty`); "
         f"the drives' is {scen.description}. Distance shares per band ({shares}); "
@@ -161,7 +162,10 @@ def duty_note(r: dict) -> list[str]:
         + "/".join(f"{100 * w:.1f} %" for w in bins.weights.sum(axis=1))
         + ". A bin's condition is the distance-weighted mean of its steps; its split the "
         "policy's mean torque difference over the mean wheel torque, taken at the config's "
-        "design (Table 2).",
+        "design (Table 2). Check against the simulation itself: Table 2 under this duty "
+        f"{e_duty:.2f} Wh/km, the cycles simulated {e_sim:.2f} Wh/km pooled by distance "
+        f"({100 * (e_duty / e_sim - 1):+.1f} %: one steady point per bin, at the mean "
+        "condition, against every step).",
         "",
         "| duty | k_r | r_m | DM [N m / kW] | Wh/km (Table 2) | 0-100 km/h [s] | binding |",
         "|---|---|---|---|---|---|---|",

@@ -590,5 +590,6 @@ def codesign_cli_payload(cfg: Config, scenarios_path=None, *, duty: str = DEFAUL
     }
     if scen.duty is not None:
         out["scenarios"]["duty_shares"] = {a: scen.duty.share(a) for a in ("speed", "ay", "ax")}
-        out["scenarios"]["cycles_km"] = {n: km for n, km, _ in scen.duty.cycles}
+        out["scenarios"]["cycles_km"] = {c[0]: c[1] for c in scen.duty.cycles}
+        out["scenarios"]["simulated_wh_per_km"] = scen.duty.simulated_energy_wh_per_km
     return out
