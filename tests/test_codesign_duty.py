@@ -181,3 +181,23 @@ def test_file_duty_payload_keeps_the_file_weights(paper_cfg):
     assert out["scenarios"]["duty"] == "file" and "duty_shares" not in out["scenarios"]
     assert out["status"] == "ok"
     assert out["energy_wh_per_km"] < out["baseline"]["energy_wh_per_km"]
+
+
+def test_stored_duty_is_current(paper_cfg, capsys):
+    """The stored bins equal the bins simulated now (regenerate: python -m ...duty_data)."""
+    from mltd_opt.codesign import duty_data
+
+    assert duty_data.main(["--check"]) == 0, capsys.readouterr().out
+    stored = duty_data.stored_bins(paper_cfg)
+    fresh = duty.bin_samples(duty.drive_samples(paper_cfg))
+    np.testing.assert_array_equal(stored.distance_m, fresh.distance_m)
+    np.testing.assert_array_equal(stored.zeta, fresh.zeta)
+    assert stored.labels() == fresh.labels()
+
+
+def test_stored_duty_only_for_its_config(paper_cfg):
+    from mltd_opt.codesign import duty_data
+
+    heavier = paper_cfg.replace(vehicle__mass_kg=1700.0)
+    assert duty_data.stored_bins(heavier) is None
+    assert duty_data.fingerprint(paper_cfg.replace(name="x")) == duty_data.fingerprint(paper_cfg)

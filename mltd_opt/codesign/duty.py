@@ -26,7 +26,9 @@ distance per speed and turn. Here the shares come from driving instead:
 
 Which cycles: :data:`DEFAULT_CYCLES`, every packaged cycle (the 28 real drives, UDDS and
 HWFET), pooled by distance (each kilometre counts once; the highway drive nds-30 is 234 of
-411 km). The statistics of one config are computed once per process (about 1 s) and cached.
+411 km). The statistics of one config are computed once per process (about 1 s) and cached;
+the paper case's default duty is stored (:mod:`mltd_opt.codesign.duty_data`, with a staleness
+check), so ``mltd-opt codesign`` does not simulate the cycles.
 
 :func:`drive_scenarios` returns the :class:`~mltd_opt.codesign.scenarios.ScenarioSet` of a
 scenario file with this duty; the file still gives the requirements, the bounds, mu, the SOC
@@ -428,8 +430,12 @@ def drive_scenarios(cfg: Config, base: ScenarioSet | None = None, names=DEFAULT_
     ScenarioSet
         ``base`` with ``duty`` set.
     """
+    from mltd_opt.codesign.duty_data import stored_bins
+
     base = base or load_scenarios()
-    bins = bin_samples(drive_samples(cfg, names))
+    bins = stored_bins(cfg) if names is DEFAULT_CYCLES else None
+    if bins is None:
+        bins = bin_samples(drive_samples(cfg, names))
     km = bins.total_distance_m / 1e3
     return replace(
         base,
