@@ -412,7 +412,9 @@ def duty_points(cfg: Config, bins: DutyBins) -> ScenarioPoints:
     )
 
 
-def drive_scenarios(cfg: Config, base: ScenarioSet | None = None, names=DEFAULT_CYCLES):
+def drive_scenarios(
+    cfg: Config, base: ScenarioSet | None = None, names=DEFAULT_CYCLES, policy: str = POLICY
+):
     """A scenario set whose weights are the duty of the drives.
 
     Parameters
@@ -424,6 +426,9 @@ def drive_scenarios(cfg: Config, base: ScenarioSet | None = None, names=DEFAULT_
         zeta* on (its speeds); default the shipped scenario file.
     names : sequence of str, optional
         Cycles; default every packaged cycle.
+    policy : str
+        Policy of the simulation that gives the splits (default :data:`POLICY`; another one,
+        e.g. ``"zero"``, for a sensitivity study).
 
     Returns
     -------
@@ -433,9 +438,9 @@ def drive_scenarios(cfg: Config, base: ScenarioSet | None = None, names=DEFAULT_
     from mltd_opt.codesign.duty_data import stored_bins
 
     base = base or load_scenarios()
-    bins = stored_bins(cfg) if names is DEFAULT_CYCLES else None
+    bins = stored_bins(cfg) if names is DEFAULT_CYCLES and policy == POLICY else None
     if bins is None:
-        bins = bin_samples(drive_samples(cfg, names))
+        bins = bin_samples(drive_samples(cfg, names, policy))
     km = bins.total_distance_m / 1e3
     return replace(
         base,
