@@ -222,8 +222,9 @@ def integer_designs(
 
     The ``n_candidates`` distinct k_r nearest the continuous k_r* (within ``k_r_window`` and
     the bounds; :func:`teeth_candidates`) are each re-solved with k_r, k_l fixed by their
-    teeth and r_m, kT, kw re-optimised (a copy of the problem without the neutral row: the
-    teeth satisfy it exactly). The best ``n_best`` feasible ones are returned, best first, each
+    teeth and r_m, kT, kw re-optimised (in the neutral problem with k_r fixed, whose neutral
+    row then fixes k_l: the teeth satisfy it exactly; or in ``fixed_problem``, a copy without
+    the neutral row). The best ``n_best`` feasible ones are returned, best first, each
     with its gear checks at its own rated torques (:func:`rated_torques`) and PL's pinion pair
     chosen by them; failing designs are kept (``geometry_ok`` False) unless
     ``require_geometry``.
@@ -268,12 +269,18 @@ def integer_designs(
     ]
     cands.sort(key=lambda d: abs(d.k_r - k_star))
     cands = cands[:n_candidates]
-    fp = fixed_problem or problem.without_neutral_row(widen_k_l=True)
+    if fixed_problem is None and problem.neutral and all(c.is_neutral for c in cands):
+        # the teeth satisfy k_l + k_r + 2 = 0 exactly, so the neutral row fixes k_l once k_r
+        # is fixed: the same feasible set, without building a second NLP
+        fp, fixed_names = problem, ("k_r",)
+    else:
+        fp = fixed_problem or problem.without_neutral_row(widen_k_l=True)
+        fixed_names = ("k_r", "k_l")
     out = []
     for c in cands:
         res = fp.solve(
             replace(continuous.design, k_r=c.k_r, k_l=c.k_l),
-            fixed={"k_r": c.k_r, "k_l": c.k_l},
+            fixed={k: getattr(c, k) for k in fixed_names},
             **_overrides(continuous.parameters),
         )
         if res.success:
