@@ -162,7 +162,11 @@ def test_codesign_json_contract(capsys):
         assert k in d
     assert d["status"] == "ok"
     assert d["k_l"] + d["k_r"] == pytest.approx(-2.0, abs=1e-8)
-    assert d["energy_wh_per_km"] <= d["baseline"]["energy_wh_per_km"]
+    # Table 2 can only be cheaper by breaking a requirement (under the default drives duty it
+    # does: its DM cannot hold zeta* of the limit turns while accelerating)
+    assert d["feasible"]
+    if d["baseline"]["feasible"]:
+        assert d["energy_wh_per_km"] <= d["baseline"]["energy_wh_per_km"]
     z = d["integer_designs"][0]
     assert set(z) >= {"z_rr", "z_sr", "z_rl", "z_sl", "planets", "energy_wh_per_km"}
     assert z["z_rl"] * z["z_sr"] == z["z_sl"] * (z["z_rr"] + 2 * z["z_sr"])

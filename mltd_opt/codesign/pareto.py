@@ -95,6 +95,7 @@ def pareto_front(
     optimum: CodesignResult | None = None,
     n_points: int = 8,
     step: float = 0.08,
+    fixed_problem: CodesignProblem | None = None,
 ) -> ParetoFront:
     """DM rated torque vs weighted energy by an epsilon-constraint sweep on the DM torque.
 
@@ -114,6 +115,9 @@ def pareto_front(
         Largest number of caps per sweep.
     step : float
         Relative step of the cap [-].
+    fixed_problem : CodesignProblem, optional
+        Reuse a problem without the neutral row and with widened k_l bounds for the sweep at
+        the config's gears (:meth:`CodesignProblem.without_neutral_row`); default built here.
 
     Returns
     -------
@@ -126,7 +130,7 @@ def pareto_front(
         below = problem.solve(opt.design, dm_torque_max_nm=1e-3)
     tq = np.array([r.design.dm_rated_torque_nm for r in res])
     en = np.array([r.evaluation.weighted_energy_wh_per_km for r in res])
-    fixed_problem = problem.without_neutral_row(widen_k_l=True)
+    fixed_problem = fixed_problem or problem.without_neutral_row(widen_k_l=True)
     base = Design.from_config(problem.cfg)
     fix = {"k_r": base.k_r, "k_l": base.k_l}
     f0 = fixed_problem.solve(replace(opt.design, k_r=base.k_r, k_l=base.k_l), fixed=fix)

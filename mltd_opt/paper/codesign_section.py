@@ -61,7 +61,7 @@ def run_codesign(
     b = cd.Design.from_config(cfg)
     t2 = fixed_prob.solve(b, fixed={"k_r": b.k_r, "k_l": b.k_l})
     ints, failing = integer_split(prob, opt, fixed_prob, 4 if quick else 10, 3 if quick else 5)
-    front = cd.pareto_front(prob, opt, n_points=4 if quick else 8)
+    front = cd.pareto_front(prob, opt, n_points=4 if quick else 8, fixed_problem=fixed_prob)
     nn = cd.non_neutral_study(prob, opt, offsets=(-0.3, 0.3) if quick else (-0.3, -0.1, 0.1, 0.3))
     return {
         "duty": duty,
