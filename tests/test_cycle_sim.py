@@ -207,19 +207,18 @@ def test_auxiliary_load_adds_its_energy(cfg):
 
 @pytest.mark.parametrize("kind", list(KINDS))
 def test_every_kind_and_policy_runs(cfg, kind):
-    """Every drivetrain kind with one traction motor M simulates every policy; one that cannot
-    vector stays at zeta = 0. A kind without M (twin motors) is refused in one line, naming
-    its machines, instead of failing inside the regeneration path."""
+    """Every drivetrain kind (twin motors included) simulates every policy; one that cannot
+    vector stays at zeta = 0 and has no actuator energy; the zero policy's split costs 0."""
     c = cycles.load("nds-7")
     k_cfg = cfg.replace(drivetrain__kind=kind)
     dt = from_config(k_cfg)
-    if not cycle_sim.simulates(dt):
-        with pytest.raises(ValueError, match="one traction motor M"):
-            cycle_sim.simulate(k_cfg, c, "zero")
-        return
+    assert cycle_sim.simulates(dt)
     for p in tv_policy.POLICIES:
         r = cycle_sim.simulate(k_cfg, c, p)
         assert np.isfinite(r.energy_wh_per_km) and r.kind == kind
+        assert set(r.summary()) >= {"split_energy_wh", "beyond_grip_share"}
+        if p == "zero":
+            assert r.split_energy_wh == 0.0
         if dt.zeta_bounds[0] == dt.zeta_bounds[1]:
             assert np.all(r.trace["zeta"] == 0.0)
             assert r.actuator_energy_wh == 0.0 and r.actuator_active_s == 0.0
@@ -312,9 +311,7 @@ def test_report_section_runs(cfg, tmp_path):
 
     sec = section_cycles(cfg, tmp_path, True)
     assert len(sec.figures) == 3 and all((tmp_path / f).is_file() for f in sec.figures)
-    covered = [
-        k for k in KINDS if cycle_sim.simulates(from_config(cfg.replace(drivetrain__kind=k)))
-    ]
+    covered = list(KINDS)  # every kind, twin motors included
     assert sec.stats["kinds"] == covered
     assert sec.stats["simulations"] == len(DRIVES) * len(covered) * len(tv_policy.POLICIES)
     assert FASTSIM_REFERENCE["version"] in sec.text and set(FASTSIM_REFERENCE["wh_per_km"]) == set(

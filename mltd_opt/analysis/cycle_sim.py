@@ -14,22 +14,18 @@ Vectorised over the cycle's steps (no Python loop per step). The model, step by 
   (e.g. cornering resistance, mesh losses) flows in. Traction steps take the policy's split
   (:mod:`mltd_opt.analysis.tv_policy`); every machine's electrical power is T omega + loss, the
   spinning DM's no-load loss included.
-* **Braking (F_trac < 0): regeneration through the front axle only**, series blending with
-  regeneration first: the front machines brake with as much of the required force as the
-  smallest of three limits allows, the friction brakes take the rest. The limits: M's torque
-  envelope at its speed; the front tyres' longitudinal grip, sqrt(G_f^2 - F_yf^2) with G_f the
-  front tyres' grip (config tyre model, ``cycle.road_adhesion``) and F_yf the front lateral
-  force of the steady turn; the battery's charge limit (:func:`charge_power_limit_w`: the
-  pack's terminal voltage stays at or below n_s times the cell's maximum voltage). Braking
-  uses zeta = 0. When the wheels drive the machines the gear loss must stay a loss: the
-  drivetrain's operating point is used as it is where its loss model knows the direction of
-  the power, and otherwise M receives eta_t of the wheel power (:func:`regen_operating_point`).
-* **Battery.** Bus power P_mg = machines + ``cycle.auxiliary_power_w``; the current from eq 50
-  (:func:`mltd_opt.battery.battery_current_a`), cell power V_oc I, SOC by explicit Euler from
-  ``cycle.soc_start`` (default 0.9, so regeneration is possible from the first step):
-  SOC_k+1 = SOC_k - I_k dt_k / Q_t. The recursion is solved as a vectorised fixed point
-  (cumulative sum of the currents at the previous iterate's SOC; the charge limit is
-  re-applied each time), which converges to the sequential solution in a few iterations.
+* **Drivetrain kinds.** Every kind of :data:`mltd_opt.drivetrain.KINDS`: the machines are the
+  drivetrain's own (``electric_machines``, ``operating_point``), so the twin motors are two
+  machines, each at its wheel's speed and torque, within its own envelope, with its own loss
+  and inverter (fixed) loss; for them the policy's zeta is the motors' torque split.
+* **Braking and battery** (:mod:`mltd_opt.analysis.cycle_regen`): regeneration through the
+  front axle's traction motors only (M, or both twin motors at zeta = 0), series blending with
+  regeneration first, within every traction motor's envelope, the front tyres' longitudinal
+  grip sqrt(G_f^2 - F_yf^2) (G_f the front tyres' grip with the config tyre model and
+  ``cycle.road_adhesion``, F_yf the front lateral force of the steady turn) and the battery's
+  charge limit (:func:`charge_power_limit_w`); friction brakes for the rest. Bus power =
+  machines + ``cycle.auxiliary_power_w``, SOC from ``cycle.soc_start`` (default 0.9, so
+  regeneration is possible from the first step) by a vectorised fixed point of explicit Euler.
 
 Energy accounting per step (tested): V_oc I = m a_x v + air + rolling + grade power + friction
 brakes + turn (tyre path) power + gear loss + machine losses + auxiliary + battery loss
@@ -38,7 +34,6 @@ brakes + turn (tyre path) power + gear loss + machine losses + auxiliary + batte
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,9 +42,16 @@ from mltd_opt import drivetrain as drivetrains
 from mltd_opt import tyre as tyres
 from mltd_opt.analysis import tv_policy
 from mltd_opt.analysis.conditions import Conditions
+from mltd_opt.analysis.cycle_regen import (
+    SOC_ITERATIONS,
+    RegenSteps,
+    battery_fixed_point,
+    charge_power_limit_w,
+    regen_envelope_limit_nm,
+    regen_operating_point,
+)
 from mltd_opt.analysis.energy_cruise import battery_pack
 from mltd_opt.analysis.powertrain import condition_operating_points
-from mltd_opt.battery import battery_current_a
 from mltd_opt.status import Status
 from mltd_opt.vehicle import cornering_state
 
@@ -65,36 +67,7 @@ __all__ = [
 V_STOP_MPS = 1e-3
 """Midpoint speed below which a step is standstill [m/s]."""
 
-_SOC_ITERATIONS = 60
-_SOC_TOL = 1e-12
-_BISECTIONS = 40
 _ACTIVE_FRACTION = 1e-3  # |T| above this share of the actuator's rated torque: active
-
-
-def charge_power_limit_w(pack, soc) -> np.ndarray:
-    """Most negative bus power the pack accepts at ``soc`` (charge limit) [W], <= 0.
-
-    Charging current I < 0 raises the terminal voltage to V_oc + R_chg |I|; it must stay at or
-    below ``n_series * cell_max_voltage_v``, so |I| <= (V_max - V_oc)/R_chg. By eq 50 the bus
-    then supplies P_mg = V_oc I - (R_chg + R_mg) I^2 at I = -|I|_max.
-
-    Parameters
-    ----------
-    pack : BatteryPack
-        The pack.
-    soc : ndarray
-        State of charge [-].
-
-    Returns
-    -------
-    ndarray
-        The limit P_mg,min [W] (0 where V_oc is at or above V_max).
-    """
-    soc = np.clip(np.asarray(soc, float), 0.0, 1.0)
-    v_oc = np.asarray(pack.open_circuit_voltage_v(soc), float)
-    r_chg = np.asarray(pack.charge_resistance_ohm(soc), float)
-    i_max = np.maximum(pack.n_series * pack.cell_max_voltage_v - v_oc, 0.0) / r_chg
-    return -(v_oc * i_max + (r_chg + pack.r_mg_ohm) * i_max * i_max)
 
 
 @dataclass(frozen=True)
@@ -123,15 +96,27 @@ class CycleResult:
     max_abs_ay_mps2 : float
         Largest |a_y| of the steps [m/s^2].
     actuator_energy_wh : float
-        Net electrical energy of the vectoring actuator (machines other than M) [W h],
-        positive = drawn (its no-load loss included).
+        Net electrical energy of the vectoring actuator [W h], positive = drawn. For a kind
+        with a vectoring machine of its own (:func:`~mltd_opt.analysis.tv_policy.actuator_names`:
+        the MLTD's DM) that machine's energy, its no-load loss included. For a kind that
+        vectors without one (brake_tv, clutch_tvd and twin_motor: brakes and clutches draw no
+        electrical power, and the twin motors are the traction motors themselves) the split's
+        cost, ``split_energy_wh``: no machine's energy there is the vectoring's alone.
     actuator_active_s : float
-        Time with the actuator applying torque [s].
+        Time with the actuator applying torque (|T| above 1e-3 of its rating), or, for a kind
+        without a vectoring machine, with a split commanded (|zeta| > 1e-3) [s].
+    split_energy_wh : float
+        The machines' bus energy at the applied split minus at zeta = 0 on the same traction
+        steps [W h] (0 for ``zero``; < 0 where the split saves energy).
     grip_limited_share, actuator_limited_share : float
         Share of the moving steps whose (a_x, a_y) is beyond the tyres' grip at the applied
         split (:func:`~mltd_opt.analysis.tv_policy.grip_margin_mps2` < 0; the model's drive and
         brake force on the front axle, so braking steps are judged conservatively), and whose
         policy was held back by the actuator's limits [-].
+    beyond_grip_share : float
+        Share of the moving steps beyond the grip at every split within the drivetrain's zeta
+        bounds (:func:`~mltd_opt.analysis.tv_policy.beyond_grip`; a subset of the grip-limited
+        steps) [-].
     trace : dict
         Per step: name -> ndarray (see :func:`simulate`).
     """
@@ -151,8 +136,10 @@ class CycleResult:
     max_abs_ay_mps2: float
     actuator_energy_wh: float
     actuator_active_s: float
+    split_energy_wh: float
     grip_limited_share: float
     actuator_limited_share: float
+    beyond_grip_share: float
     trace: dict = field(repr=False, default_factory=dict)
 
     def summary(self) -> dict:
@@ -164,8 +151,8 @@ class CycleResult:
             ``status``, ``reason``, ``cycle``, ``policy``, ``kind``, ``distance_km``,
             ``duration_s``, ``energy_wh_per_km``, ``regen_wh_per_km``,
             ``friction_brake_wh_per_km``, ``soc_start``, ``soc_end``, ``max_abs_ay_mps2``,
-            ``actuator_energy_wh``, ``actuator_active_s``, ``grip_limited_share``,
-            ``actuator_limited_share``.
+            ``actuator_energy_wh``, ``actuator_active_s``, ``split_energy_wh``,
+            ``grip_limited_share``, ``actuator_limited_share``, ``beyond_grip_share``.
         """
         keys = (
             "status",
@@ -183,8 +170,10 @@ class CycleResult:
             "max_abs_ay_mps2",
             "actuator_energy_wh",
             "actuator_active_s",
+            "split_energy_wh",
             "grip_limited_share",
             "actuator_limited_share",
+            "beyond_grip_share",
         )
         return {k: getattr(self, k) for k in keys}
 
@@ -231,117 +220,8 @@ def _machine_powers(dt, op, moving) -> dict:
     return out
 
 
-def regen_operating_point(dt, omega_wl, omega_wr, wheel_torque_nm):
-    """The machines' operating point when the wheels drive them (braking, zeta = 0).
-
-    The drivetrain's own operating point for the delivered wheel torque ``wheel_torque_nm``
-    (< 0) where its gear loss (shaft power minus wheel power) is >= 0, i.e. where the kind's
-    loss model knows the power's direction. Where it is negative (a loss model that divides by
-    eta_t whatever the direction, so the machines would receive more than the wheels give) the
-    point for eta_t^2 times the torque is used instead: M then receives eta_t of the wheel power
-    and the gear loss is (1 - eta_t) of it.
-
-    Parameters
-    ----------
-    dt : Drivetrain
-        The drivetrain model.
-    omega_wl, omega_wr : ndarray
-        Wheel speeds [rad/s].
-    wheel_torque_nm : ndarray
-        Total wheel torque (<= 0 when braking) [N m].
-
-    Returns
-    -------
-    DrivetrainOperatingPoint
-        Machine torques and speeds (its wheel torques are not used: the wheels carry
-        ``wheel_torque_nm`` split evenly).
-    """
-    op = dt.operating_point(omega_wl, omega_wr, wheel_torque_nm, 0.0)
-    p_wheels = 0.5 * wheel_torque_nm * (omega_wl + omega_wr)
-    gear_loss = np.asarray(op.power_machines - p_wheels, float)
-    wrong = gear_loss < -1e-9 * (1.0 + np.abs(p_wheels))
-    if not np.any(wrong):
-        return op
-    scaled = dt.operating_point(omega_wl, omega_wr, dt.eta_t**2 * wheel_torque_nm, 0.0)
-    pick = lambda a, b: np.where(wrong, np.asarray(b, float), np.asarray(a, float))  # noqa: E731
-    return dataclasses.replace(
-        op,
-        torque={k: pick(op.torque[k], scaled.torque[k]) for k in op.torque},
-        speed={k: pick(op.speed[k], scaled.speed[k]) for k in op.speed},
-    )
-
-
-def _regen_bus_power(dt, wl, wr, t_w, moving):
-    """Bus power of the machines when the wheels drive them with total torque t_w (< 0) [W]."""
-    op = regen_operating_point(dt, wl, wr, t_w)
-    return np.where(moving, tv_policy.machine_input_w(dt, op), 0.0), op
-
-
-def _battery(pack, dt_s, p_bus_fixed, regen, soc0):
-    """SOC fixed point with the charge limit re-applied; returns per-step arrays."""
-    n = dt_s.size
-    soc = np.full(n + 1, soc0)
-    scale = np.ones(n)
-    converged = False
-    for _ in range(_SOC_ITERATIONS):
-        p_min = charge_power_limit_w(pack, soc[:-1])
-        scale = regen.scale_for(p_min)
-        p_bus = np.where(regen.mask, regen.bus_power(scale), p_bus_fixed)
-        s = np.clip(soc[:-1], 0.0, 1.0)
-        v_oc = np.asarray(pack.open_circuit_voltage_v(s), float)
-        r_b = np.asarray(pack.resistance_ohm(s, p_bus), float)
-        p_max = np.asarray(pack.max_discharge_power_w(s), float)
-        p_use = np.minimum(p_bus, p_max)
-        current = np.asarray(battery_current_a(v_oc, r_b, pack.r_mg_ohm, p_use), float)
-        new = soc0 - np.concatenate(([0.0], np.cumsum(current * dt_s))) / pack.capacity_c
-        converged = bool(np.max(np.abs(new - soc)) <= _SOC_TOL)
-        soc = new
-        if converged:
-            break
-    return {
-        "scale": scale,
-        "p_bus": p_bus,
-        "p_min": p_min,
-        "over_power": p_bus > p_max,
-        "v_oc": v_oc,
-        "current": current,
-        "r_total": r_b + pack.r_mg_ohm,
-        "soc": soc,
-        "converged": converged,
-    }
-
-
-@dataclass
-class _Regen:
-    """Braking steps: the largest regenerative wheel torque and the bus power of a fraction."""
-
-    dt: object
-    mask: np.ndarray
-    wl: np.ndarray
-    wr: np.ndarray
-    t_max: np.ndarray  # (<= 0) regenerative wheel torque at the M and grip limits [N m]
-    p_other: float | np.ndarray  # auxiliary load [W]
-
-    def bus_power(self, scale):
-        p, _ = _regen_bus_power(self.dt, self.wl, self.wr, scale * self.t_max, self.mask)
-        return p + self.p_other
-
-    def scale_for(self, p_min):
-        """Largest fraction in [0, 1] of t_max whose bus power is >= p_min (bisection)."""
-        ok_full = self.bus_power(np.ones_like(self.t_max)) >= p_min
-        lo, hi = np.zeros_like(self.t_max), np.ones_like(self.t_max)
-        need = self.mask & ~ok_full
-        if need.any():
-            for _ in range(_BISECTIONS):
-                mid = 0.5 * (lo + hi)
-                good = self.bus_power(mid) >= p_min
-                lo = np.where(need & good, mid, lo)
-                hi = np.where(need & ~good, mid, hi)
-        return np.where(need, lo, 1.0)
-
-
 def simulates(drivetrain) -> bool:
-    """Whether :func:`simulate` covers a drivetrain: one traction motor named ``"m"``.
+    """Whether :func:`simulate` covers a drivetrain: it has traction motors (M or its copies).
 
     Parameters
     ----------
@@ -351,9 +231,10 @@ def simulates(drivetrain) -> bool:
     Returns
     -------
     bool
-        True if it carries M (the regeneration path).
+        True if it carries M or per-wheel copies of it (the regeneration path); every kind of
+        :data:`mltd_opt.drivetrain.KINDS` does.
     """
-    return "m" in drivetrain.electric_machines
+    return bool(tv_policy.traction_motor_names(drivetrain))
 
 
 def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
@@ -377,17 +258,23 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
         ``p_<name>_w`` (electrical), ``loss_<name>_w``; ``p_wheels_w``, ``p_road_w`` (F_trac v),
         ``p_friction_brake_w``, ``p_turn_w`` (wheel power beyond F v), ``p_gear_loss_w``,
         ``p_aux_w``, ``p_bus_w``, ``p_cells_w`` (V_oc I), ``p_battery_loss_w``,
-        ``p_charge_limit_w``, ``current_a``, ``soc`` (at the step's start),
-        ``grip_margin_mps2``, ``grip_limited``, ``actuator_limited``, ``m_limited``,
+        ``p_charge_limit_w``, ``current_a``, ``soc`` (at the step's start), ``p_split_w``
+        (the machines' bus power at the applied split minus at zeta = 0), ``grip_margin_mps2``,
+        ``grip_limited``, ``beyond_grip`` (no split in the bounds keeps the step within grip),
+        ``actuator_limited``, ``m_limited`` (a traction motor beyond its envelope),
         ``battery_limited``.
+
+    Raises
+    ------
+    ValueError
+        An unknown policy, or a drivetrain without traction motors.
     """
     tv_policy.check_policy(policy)
     dtr = drivetrains.from_config(cfg)
     if not simulates(dtr):
         raise ValueError(
-            f"drivetrain.kind = {dtr.kind!r}: the cycle simulation covers drivetrains with one "
-            "traction motor M (regeneration runs through M); not yet one with "
-            f"{', '.join(dtr.electric_machines)}"
+            f"drivetrain.kind = {dtr.kind!r}: the cycle simulation needs traction motors "
+            f"('m' or 'm_<side>'; regeneration runs through them), not {', '.join(dtr.machines)}"
         )
     veh = cfg.vehicle
     t0, dt_s, v, ax, kappa, grade = _steps(cycle)
@@ -410,28 +297,32 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
         )
         zeta[traction] = split.zeta
         act_limited[traction] = split.actuator_limited
-    op_t = dtr.operating_point(wl, wr, np.where(traction, f_trac, 0.0) * rw, zeta)
+    t_w_traction = np.where(traction, f_trac, 0.0) * rw
+    op_t = dtr.operating_point(wl, wr, t_w_traction, zeta)
+    p_split = np.zeros(v.size)
+    if np.any(zeta != 0.0):  # the split's cost against no vectoring, same steps
+        op_zero = dtr.operating_point(wl, wr, t_w_traction, 0.0)
+        diff = tv_policy.machine_input_w(dtr, op_t) - tv_policy.machine_input_w(dtr, op_zero)
+        p_split = np.where(traction, diff, 0.0)
 
-    # braking: regeneration within M's envelope and the front grip, then the battery's limit
+    # braking: regeneration within the traction motors' envelopes and the front grip, then
+    # the battery's limit
     t_req = np.where(braking, f_trac * rw, -1.0)
-    at_req = regen_operating_point(dtr, wl, wr, t_req)  # M's torque is linear in the request
-    m_machine = dtr.electric_machines["m"]
-    t_m_per_nm = np.abs(np.asarray(at_req.torque["m"], float) / t_req)
-    w_m = np.asarray(at_req.speed["m"], float)
-    t_w_envelope = np.asarray(m_machine.max_torque_nm(w_m), float) / t_m_per_nm
+    t_w_envelope = regen_envelope_limit_nm(dtr, wl, wr, t_req)
     t_w_grip = _front_grip_limit_n(cfg, cond) * rw
     t_req = np.where(braking, t_req, 0.0)
     t_max = -np.minimum(np.minimum(-t_req, t_w_envelope), t_w_grip)
     aux = float(cfg.cycle.auxiliary_power_w)
-    regen = _Regen(dtr, braking, wl, wr, np.where(braking, t_max, 0.0), aux)
+    regen = RegenSteps(dtr, braking, wl, wr, np.where(braking, t_max, 0.0), aux)
 
     # machines on traction (and coasting/standstill) steps
     powers_t = _machine_powers(dtr, op_t, moving)
     p_bus_fixed = sum(p[0] for p in powers_t.values()) + aux
-    bat = _battery(battery_pack(cfg), dt_s, p_bus_fixed, regen, float(cfg.cycle.soc_start))
+    pack = battery_pack(cfg)
+    bat = battery_fixed_point(pack, dt_s, p_bus_fixed, regen, float(cfg.cycle.soc_start))
 
     t_regen = np.where(braking, bat["scale"] * regen.t_max, 0.0)
-    _, op_r = _regen_bus_power(dtr, wl, wr, t_regen, braking)
+    _, op_r = RegenSteps(dtr, braking, wl, wr, t_regen, aux).machines(np.ones(v.size))
     powers_r = _machine_powers(dtr, op_r, braking)
     trace = {
         "t_start_s": t0,
@@ -463,23 +354,46 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
     trace["p_gear_loss_w"] = p_mech - p_wheels
     trace["p_aux_w"] = np.full(v.size, aux)
     trace["p_bus_w"] = bat["p_bus"]
-    p_cells = bat["v_oc"] * bat["current"]
-    trace["p_cells_w"] = p_cells
+    trace["p_cells_w"] = bat["v_oc"] * bat["current"]
     trace["p_battery_loss_w"] = bat["r_total"] * bat["current"] ** 2
     trace["p_charge_limit_w"] = bat["p_min"]
     trace["current_a"] = bat["current"]
     trace["soc"] = bat["soc"][:-1]
+    trace["p_split_w"] = p_split
     margin = np.full(v.size, np.inf)
     margin[moving] = tv_policy.grip_margin_mps2(
         cfg, v[moving], ax[moving], trace["ay_mps2"][moving], grade[moving], zeta[moving]
     )
     trace["grip_margin_mps2"] = margin
     trace["grip_limited"] = moving & (margin < 0.0)
+    trace["beyond_grip"] = tv_policy.beyond_grip(
+        cfg, dtr, v, ax, trace["ay_mps2"], grade, trace["grip_limited"]
+    )
     trace["actuator_limited"] = act_limited
-    t_m = trace["t_m_nm"]
-    trace["m_limited"] = traction & ~m_machine.in_envelope(t_m, trace["omega_m_radps"], -1e-9)
+    m_limited = np.zeros(v.size, bool)
+    for k in tv_policy.traction_motor_names(dtr):
+        inside = dtr.electric_machines[k].in_envelope(
+            trace[f"t_{k}_nm"], trace[f"omega_{k}_radps"], -1e-9
+        )
+        m_limited |= traction & ~inside
+    trace["m_limited"] = m_limited
     trace["battery_limited"] = bat["over_power"]
     return _result(cfg, cycle, policy, dtr, trace, bat["converged"])
+
+
+def _actuator_use(dtr, trace):
+    """The actuator's net energy [W h] and its active steps (see :class:`CycleResult`)."""
+    dt_s = trace["dt_s"]
+    actuators = tv_policy.actuator_names(dtr)
+    if not actuators:  # brakes, clutches, twin motors: the split's cost, active when commanded
+        energy = float(np.sum(trace["p_split_w"] * dt_s)) / 3600.0
+        return energy, np.abs(trace["zeta"]) > _ACTIVE_FRACTION
+    energy = sum(float(np.sum(trace[f"p_{k}_w"] * dt_s)) / 3600.0 for k in actuators)
+    rated = max(float(dtr.actuator_rating[0]), 1e-9)
+    active = np.zeros(dt_s.size, bool)
+    for k in actuators:
+        active |= np.abs(trace[f"t_{k}_nm"]) > _ACTIVE_FRACTION * rated
+    return energy, active
 
 
 def _result(cfg, cycle, policy, dtr, trace, soc_converged: bool) -> CycleResult:
@@ -488,16 +402,11 @@ def _result(cfg, cycle, policy, dtr, trace, soc_converged: bool) -> CycleResult:
     km = dist_m / 1e3
     wh = lambda p: float(np.sum(p * dt_s)) / 3600.0  # noqa: E731
     per_km = lambda e: e / km if km > 0 else float("nan")  # noqa: E731
-    actuators = tv_policy.actuator_names(dtr)
-    act_energy = sum(wh(trace[f"p_{k}_w"]) for k in actuators)
-    rated = dtr.actuator_rating[0] if actuators else 0.0
-    active = np.zeros(dt_s.size, bool)
-    for k in actuators:
-        active |= np.abs(trace[f"t_{k}_nm"]) > _ACTIVE_FRACTION * max(rated, 1e-9)
+    act_energy, active = _actuator_use(dtr, trace)
     moving = trace["speed_mps"] >= V_STOP_MPS
     n_moving = max(int(moving.sum()), 1)
     flags = {
-        "M beyond its envelope": trace["m_limited"],
+        "traction motor beyond its envelope": trace["m_limited"],
         "battery beyond its power": trace["battery_limited"],
         "tyres beyond their grip": trace["grip_limited"],
         "battery empty (SOC below 0)": trace["soc"] < 0.0,
@@ -508,7 +417,7 @@ def _result(cfg, cycle, policy, dtr, trace, soc_converged: bool) -> CycleResult:
     status = Status.LIMITED if reasons else Status.OK
     if not soc_converged:  # the SOC trace (and so the battery's numbers) is not trustworthy
         status = Status.FAILED
-        reasons.insert(0, f"the SOC fixed point did not converge in {_SOC_ITERATIONS} iterations")
+        reasons.insert(0, f"the SOC fixed point did not converge in {SOC_ITERATIONS} iterations")
     soc = trace["soc"]
     soc_end = float(soc[-1] - trace["current_a"][-1] * dt_s[-1] / battery_pack(cfg).capacity_c)
     p_cells = trace["p_cells_w"]
@@ -528,7 +437,9 @@ def _result(cfg, cycle, policy, dtr, trace, soc_converged: bool) -> CycleResult:
         max_abs_ay_mps2=float(np.max(np.abs(trace["ay_mps2"]))),
         actuator_energy_wh=float(act_energy),
         actuator_active_s=float(np.sum(dt_s[active])),
+        split_energy_wh=wh(trace["p_split_w"]),
         grip_limited_share=float(trace["grip_limited"].sum()) / n_moving,
+        beyond_grip_share=float(trace["beyond_grip"].sum()) / n_moving,
         actuator_limited_share=float(trace["actuator_limited"].sum()) / n_moving,
         trace=trace,
     )

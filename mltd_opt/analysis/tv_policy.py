@@ -13,10 +13,11 @@ vectoring ratio zeta = (T_wr - T_wl)/(T_wr + T_wl) within what the drivetrain ca
     sample, within the actuator's limits. zeta = 0 is always a candidate, so it is never worse
     than ``zero`` (a vectoring actuator that only costs energy is left idle).
 
-The actuator's limits: zeta within the drivetrain's ``zeta_bounds`` and every machine other
-than the traction motor M (the vectoring actuator, e.g. the MLTD's DM) inside its torque-speed
-envelope. A drivetrain that cannot vector (``zeta_bounds == (0, 0)``) gets zeta = 0 from every
-policy.
+The actuator's limits: zeta within the drivetrain's ``zeta_bounds`` and every machine that
+carries the split (:func:`split_machine_names`: the vectoring actuator, e.g. the MLTD's DM; for
+twin motors both motors, since zeta moves torque from one to the other) inside its
+torque-speed envelope. A drivetrain that cannot vector (``zeta_bounds == (0, 0)``) gets
+zeta = 0 from every policy.
 
 Method of both optimising policies (measured on nds-30, see ``benchmarks/bench_cycle_sim.py``):
 a grid of :data:`GRID_POINTS` splits over the bounds (zeta = 0 added) evaluated on all samples
@@ -25,6 +26,22 @@ as one (samples x splits) array, then a vectorised golden-section polish of
 split is kept only where it is feasible and at least as good as the best grid point. A sample is
 *actuator-limited* when the best split over the whole range [-1, 1] (ignoring the actuator's
 envelope and bounds) is better than the best admissible one by more than the policy's tolerance.
+
+Where the fast cornering solver serves, and where it does not (decision):
+
+* The policies solve a 1-D problem in zeta at the sample's *given* a_y (least input power, or
+  largest grip margin), with the machines' envelopes as admissibility. The fast solver
+  (:mod:`mltd_opt.analysis.cornering.fast`) solves a different problem: the *largest* a_y over
+  zeta at (v, a_x). Its optimum is not the policies' optimum (at a_y < a_y* the best-grip or
+  least-energy split is not zeta*), so it cannot replace the search; the batched 1-D search
+  is the right method and is verified against an independent one (scipy's bounded Brent per
+  sample, ``tests/test_cycle_kinds.py``: never worse by more than 0.5 W or 1e-3 m/s^2).
+* The question the fast solver does answer is whether a sample is beyond the grip at *every*
+  split: |a_y| > a_y*(v, a_x). :func:`beyond_grip` asks it, in one batched fast sweep over the
+  samples beyond the grip at their applied split (the only ones that can be), for the
+  ``beyond_grip`` share of :mod:`mltd_opt.analysis.cycle_sim`. Its NLP also bounds the tyre
+  loads (F_z >= 0), which the grip margin does not, so it is the more complete reference
+  (tested against the 1-D search: they differ only where the search's split lifts a wheel).
 """
 
 from __future__ import annotations
@@ -42,10 +59,14 @@ __all__ = [
     "POLISH_ITERATIONS",
     "PolicySplit",
     "check_policy",
+    "traction_motor_names",
     "actuator_names",
+    "split_machine_names",
     "machine_input_w",
     "grip_margin_mps2",
     "choose_split",
+    "best_grip_margin_mps2",
+    "beyond_grip",
 ]
 
 POLICIES = ("zero", "max_grip", "min_energy")
@@ -86,8 +107,11 @@ def check_policy(name: str) -> str:
     raise ValueError(f"policy = {name!r} is not known; valid: {', '.join(POLICIES)}")
 
 
-def actuator_names(dt) -> tuple:
-    """Names of a drivetrain's vectoring actuators: every machine but the traction motor M.
+def traction_motor_names(dt) -> tuple:
+    """Names of a drivetrain's traction motors: M (``"m"``) or its copies (``"m_<side>"``).
+
+    The drivetrain package names M ``"m"`` and the per-wheel motors of the twin-motor kind
+    ``"m_left"`` and ``"m_right"``; they carry the traction torque at zeta = 0.
 
     Parameters
     ----------
@@ -97,9 +121,46 @@ def actuator_names(dt) -> tuple:
     Returns
     -------
     tuple of str
-        E.g. ``("dm",)`` for the MLTD, ``()`` for the open differential.
+        ``("m",)`` for every kind with one motor M, ``("m_left", "m_right")`` for twin motors.
     """
-    return tuple(name for name in dt.machines if name != "m")
+    return tuple(k for k in dt.machines if k == "m" or k.startswith("m_"))
+
+
+def actuator_names(dt) -> tuple:
+    """Names of a drivetrain's own vectoring machines: every machine but the traction motors.
+
+    Parameters
+    ----------
+    dt : Drivetrain
+        The drivetrain model (its ``machines``).
+
+    Returns
+    -------
+    tuple of str
+        ``("dm",)`` for the MLTD; ``()`` for the open differential, the brake and clutch
+        kinds (their actuators draw no electrical power of their own) and the twin motors
+        (the traction motors vector themselves).
+    """
+    traction = traction_motor_names(dt)
+    return tuple(name for name in dt.machines if name not in traction)
+
+
+def split_machine_names(dt) -> tuple:
+    """The machines whose envelopes bound the split: the actuators, or several traction motors.
+
+    Parameters
+    ----------
+    dt : Drivetrain
+        A drivetrain model.
+
+    Returns
+    -------
+    tuple of str
+        :func:`actuator_names`, plus the traction motors where there is more than one (the
+        twin motors carry the split: zeta moves torque from one to the other).
+    """
+    traction = traction_motor_names(dt)
+    return actuator_names(dt) + (traction if len(traction) > 1 else ())
 
 
 def machine_input_w(dt, op) -> np.ndarray:
@@ -128,11 +189,18 @@ def machine_input_w(dt, op) -> np.ndarray:
 
 def _actuator_ok(dt, op) -> np.ndarray:
     ok = np.asarray(True)
-    for k in actuator_names(dt):
+    for k in split_machine_names(dt):
         m = dt.electric_machines[k]
         t, w = np.broadcast_arrays(np.asarray(op.torque[k], float), np.asarray(op.speed[k], float))
         ok = ok & m.in_envelope(t, w, margin=-1e-9)
     return ok
+
+
+def _grade_force_n(veh, v, ax, grade):
+    """Tractive force on the grade minus on the level at the same (v, a_x) [N]."""
+    return np.asarray(road_loads(veh, v, ax, grade).tractive) - np.asarray(
+        road_loads(veh, v, ax, 0.0).tractive
+    )
 
 
 def grip_margin_mps2(cfg, speed_mps, ax_mps2, ay_mps2, grade_rad, zeta) -> np.ndarray:
@@ -164,10 +232,7 @@ def grip_margin_mps2(cfg, speed_mps, ax_mps2, ay_mps2, grade_rad, zeta) -> np.nd
     v, ax, ay, grade, z = np.broadcast_arrays(
         *(np.asarray(a, float) for a in (speed_mps, ax_mps2, ay_mps2, grade_rad, zeta))
     )
-    f_grade = np.asarray(road_loads(veh, v, ax, grade).tractive) - np.asarray(
-        road_loads(veh, v, ax, 0.0).tractive
-    )
-    ax_level = ax + f_grade / veh.mass_kg
+    ax_level = ax + _grade_force_n(veh, v, ax, grade) / veh.mass_kg
     side = np.where(ay < 0, -1.0, 1.0)
     with np.errstate(invalid="ignore"):
         st = cornering_state(
@@ -222,13 +287,8 @@ def _grid_best(cost, admissible):
     return k, masked[rows, k]
 
 
-def _golden_polish(policy, cfg, dt, samples, lo, hi):
-    """Vectorised golden-section minimisation on [lo, hi] per sample; inadmissible = inf."""
-
-    def f(z):
-        c, ok = _objective(policy, cfg, dt, samples, z)
-        return np.where(ok, c, np.inf)
-
+def _golden_minimise(f, lo, hi):
+    """Vectorised golden-section minimisation of ``f`` on [lo, hi] per sample."""
     a, b = lo.copy(), hi.copy()
     x1 = b - _GOLDEN * (b - a)
     x2 = a + _GOLDEN * (b - a)
@@ -243,6 +303,139 @@ def _golden_polish(policy, cfg, dt, samples, lo, hi):
         f1, f2 = np.where(left, f_new, f2), np.where(left, f1, f_new)
     best = np.where(f1 <= f2, x1, x2)
     return best, np.minimum(f1, f2)
+
+
+def _golden_polish(policy, cfg, dt, samples, lo, hi):
+    """Golden-section polish of a policy's cost on [lo, hi] per sample; inadmissible = inf."""
+
+    def f(z):
+        c, ok = _objective(policy, cfg, dt, samples, z)
+        return np.where(ok, c, np.inf)
+
+    return _golden_minimise(f, lo, hi)
+
+
+def _grid_then_golden(f_grid, f, grid):
+    """Best of a grid (``f_grid`` on samples x grid), then golden polish in its bracket."""
+    cost = f_grid(grid[None, :])
+    k = np.argmin(cost, axis=1)
+    best = cost[np.arange(cost.shape[0]), k]
+    z, c = _golden_minimise(f, grid[np.maximum(k - 1, 0)], grid[np.minimum(k + 1, grid.size - 1)])
+    return np.where(c < best, z, grid[k]), np.minimum(c, best)
+
+
+def best_grip_margin_mps2(cfg, dt, speed_mps, ax_mps2, ay_mps2, grade_rad):
+    """The largest grip margin over the drivetrain's zeta bounds (batched 1-D search) [m/s^2].
+
+    The tyres' question alone (no machine envelope): a grid of :data:`GRID_POINTS` splits over
+    ``dt.zeta_bounds`` (zeta = 0 added), then a golden-section polish around the best.
+
+    Parameters
+    ----------
+    cfg : Config
+        Design case.
+    dt : Drivetrain
+        Its drivetrain (its ``zeta_bounds``).
+    speed_mps, ax_mps2, ay_mps2, grade_rad : ndarray
+        The samples (1-D): v [m/s], a_x and signed a_y [m/s^2], grade [rad].
+
+    Returns
+    -------
+    tuple of ndarray
+        (zeta [-], margin [m/s^2]) per sample: the split of the largest margin and the margin.
+    """
+    lo, hi = (float(b) for b in dt.zeta_bounds)
+    col = lambda a: np.asarray(a, float).reshape(-1, 1)  # noqa: E731
+    cols = [col(a) for a in (speed_mps, ax_mps2, ay_mps2, grade_rad)]
+    flat = [c[:, 0] for c in cols]
+    grid = np.unique(np.concatenate([np.linspace(lo, hi, GRID_POINTS), [0.0]]))
+    z, c = _grid_then_golden(
+        lambda g: -grip_margin_mps2(cfg, *cols, g), lambda x: -grip_margin_mps2(cfg, *flat, x), grid
+    )
+    return z, -c
+
+
+def beyond_grip(cfg, dt, speed_mps, ax_mps2, ay_mps2, grade_rad, candidates, solver=None):
+    """Whether each sample is beyond the tyres' grip at every split within the zeta bounds.
+
+    Only the ``candidates`` are examined (the steps beyond the grip at their applied split:
+    a step within the grip at some split is not beyond it at every split); the others are
+    False. Two methods for the same question:
+
+    ``"fast"`` (default where it covers the tyre model, the friction circle)
+        The fast exact cornering solver (:func:`mltd_opt.analysis.cornering.sweep.sweep`,
+        ``solver="fast"``, Ipopt where it cannot certify) gives a_y*(v, a_x) over zeta in the
+        bounds, without machine limits (the tyres' question), at the level-equivalent a_x of
+        :func:`grip_margin_mps2` and mu = ``cycle.road_adhesion``: beyond where |a_y| > a_y*,
+        or where the straight-driving screen finds no turn at all.
+    ``"search"``
+        :func:`best_grip_margin_mps2` < 0 (the batched 1-D search of the ``max_grip`` policy).
+
+    Samples outside the cornering model's range (v < 0.5 m/s, |a_x| > 10 m/s^2) and turns
+    tighter than the wheelbase (v^2/|a_y| < L, where the NLP's turn-radius row, a geometric
+    limit, would bound a_y* below |a_y|) use the search.
+
+    Parameters
+    ----------
+    cfg : Config
+        Design case (vehicle, tyre model, ``cycle.road_adhesion``).
+    dt : Drivetrain
+        Its drivetrain, whose ``zeta_bounds`` bound the splits.
+    speed_mps, ax_mps2, ay_mps2, grade_rad : ndarray
+        Per sample (1-D): v [m/s], a_x and signed a_y [m/s^2], grade [rad].
+    candidates : ndarray of bool
+        The samples to examine.
+    solver : {"fast", "search"}, optional
+        Method (default as above).
+
+    Returns
+    -------
+    ndarray of bool
+        Beyond the grip at every admissible split.
+    """
+    from mltd_opt.analysis import cornering
+    from mltd_opt.analysis.cornering import fast
+    from mltd_opt.analysis.cornering.sweep import sweep
+    from mltd_opt.status import Status
+
+    out = np.zeros(np.shape(candidates), bool)
+    idx = np.flatnonzero(candidates)
+    if idx.size == 0:
+        return out
+    v, ax, ay, grade = (np.asarray(a, float)[idx] for a in (speed_mps, ax_mps2, ay_mps2, grade_rad))
+    problem = cornering.problem_for(cfg, machine_limits=False)
+    if solver is None:
+        solver = "fast" if fast.covers(problem) else "search"
+    if solver not in ("fast", "search"):
+        raise ValueError(f"solver must be 'fast' or 'search', got {solver!r}")
+    ax_level = ax + _grade_force_n(cfg.vehicle, v, ax, grade) / cfg.vehicle.mass_kg
+    in_range = (v >= 0.5) & (v <= 100.0) & (np.abs(ax_level) <= 10.0)
+    # a turn tighter than the wheelbase: the NLP's radius row, not the tyres, bounds a_y*
+    in_range &= v * v >= cfg.vehicle.wheelbase_m * np.abs(ay)
+    beyond = np.zeros(idx.size, bool)
+    search = ~in_range if solver == "fast" else np.ones(idx.size, bool)
+    if solver == "fast" and in_range.any():
+        s = in_range
+        res = sweep(
+            problem,
+            v[s],
+            ax_level[s],
+            cfg.cycle.road_adhesion,
+            turn=np.where(ay[s] < 0, -1.0, 1.0),
+            solver="fast",
+        )
+        status = np.array([str(x) for x in res.status])
+        ay_star = np.asarray(res.ay_max_mps2, float)
+        solved = np.isin(status, (str(Status.OK), str(Status.LIMITED)))
+        beyond[s] = np.where(solved, np.abs(ay[s]) > ay_star, status == str(Status.INFEASIBLE))
+        failed = np.zeros(idx.size, bool)
+        failed[s] = ~solved & (status != str(Status.INFEASIBLE))
+        search |= failed
+    if search.any():
+        _, m = best_grip_margin_mps2(cfg, dt, v[search], ax[search], ay[search], grade[search])
+        beyond[search] = m < 0.0
+    out[idx] = beyond
+    return out
 
 
 def choose_split(
