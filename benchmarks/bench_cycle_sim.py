@@ -2,7 +2,9 @@
 
 The 234 km real drive nds-30 (8625 samples) simulated end to end (steps, policy, regeneration,
 battery SOC fixed point) for every policy, with the paper case (MLTD). Targets of issue 14 on
-this 2-core machine: ``zero`` under 5 s, ``min_energy`` under 60 s. Also the CLI's whole
+this 2-core machine: ``zero`` under 5 s, ``min_energy`` under 60 s; the same with twin motors
+and on a slippery road (mu 0.3, where the fast cornering solver decides which grip-limited
+steps are beyond the grip at every split). Also the CLI's whole
 ``mltd-opt cycle --cycle nds-30`` in process (config and cycle loading included).
 """
 
@@ -17,19 +19,33 @@ from mltd_opt.config import paper_case
 TARGETS_S = {"zero": 5.0, "min_energy": 60.0}
 
 
-def bench_nds30_policies(quick: bool) -> list[dict]:
-    """Wall time of simulating nds-30 under each policy."""
-    cfg = paper_case()
+def _bench_policies(cfg, label: str, quick: bool) -> list[dict]:
     drive = cycles.load("nds-30")
     n = 1 if quick else 3
     rows = []
     for policy in POLICIES:
         t, _ = median_time(lambda p=policy: cycle_sim.simulate(cfg, drive, p), n, warmup=1)
+        r = cycle_sim.simulate(cfg, drive, policy)
         target = TARGETS_S.get(policy)
         verdict = f"; target < {target:g} s: {'met' if t < target else 'MISSED'}" if target else ""
-        detail = f"median of {n}; {len(drive)} samples, {drive.distance_m / 1e3:.0f} km{verdict}"
-        rows.append(row(f"simulate nds-30, policy {policy}", t, "s", detail))
+        detail = (
+            f"median of {n}; {len(drive)} samples, {drive.distance_m / 1e3:.0f} km, "
+            f"{100 * r.beyond_grip_share:.1f} % beyond the grip{verdict}"
+        )
+        rows.append(row(f"simulate nds-30, {label}, policy {policy}", t, "s", detail))
     return rows
+
+
+def bench_nds30_policies(quick: bool) -> list[dict]:
+    """Wall time of simulating nds-30 under each policy, the MLTD and the twin motors."""
+    cfg = paper_case()
+    rows = _bench_policies(cfg, "mltd", quick)
+    return rows + _bench_policies(cfg.replace(drivetrain__kind="twin_motor"), "twin_motor", quick)
+
+
+def bench_nds30_slippery(quick: bool) -> list[dict]:
+    """nds-30 at mu 0.3 (MLTD): many steps beyond the grip, so the fast solver's sweep runs."""
+    return _bench_policies(paper_case().replace(cycle__road_adhesion=0.3), "mltd, mu 0.3", quick)
 
 
 def bench_cli_nds30(quick: bool) -> list[dict]:
@@ -48,4 +64,4 @@ def bench_cli_nds30(quick: bool) -> list[dict]:
     return [row("mltd-opt cycle --cycle nds-30 (in process)", t, "s", f"median of {n}")]
 
 
-BENCHMARKS = [bench_nds30_policies, bench_cli_nds30]
+BENCHMARKS = [bench_nds30_policies, bench_nds30_slippery, bench_cli_nds30]

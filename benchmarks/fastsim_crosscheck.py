@@ -10,31 +10,33 @@ Run (from the repository root, with the project's venv)::
     PYTHONPATH=$PWD .venv/bin/python benchmarks/fastsim_crosscheck.py \
         [--fastsim-python /work/fastsim-venv/bin/python] [--json OUT.json]
 
-The script simulates the speed-only cycles (UDDS, HWFET) and three real drives with ``--flat``
-(nds-8 urban, nds-15 suburban, nds-31 highway) with ``--policy zero`` in mltd-opt, then sends
-the same speed traces to a worker process in the FASTSim venv (this file run with
-``--fastsim-worker``; it imports only fastsim and json). The FASTSim car is its
-``2016 Nissan Leaf 30 kWh`` resource made into *the same car*: the paper case's mass, drag
+The script simulates the speed-only cycles (UDDS, HWFET) and four real drives with ``--flat``
+(nds-8 urban, nds-15 suburban, nds-31 highway, nds-30 the 234 km highway drive) with ``--policy
+zero`` in mltd-opt, then sends the same speed traces to a worker process in the FASTSim venv
+(this file run with ``--fastsim-worker``; it imports only fastsim and json). The FASTSim car is
+its ``2016 Nissan Leaf 30 kWh`` resource made into *the same car*: the paper case's mass, drag
 coefficient, frontal area, rolling resistance and wheel radius, no wheel inertia, the paper's
 transmission efficiency eta_t, M's 80 kW, the paper pack's nominal energy, no accessories (zero
 auxiliary load, no cabin, no HVAC, no battery thermal model), sea-level air (elevation 0 m,
-FASTSim's density from it), SOC 0.9 at the start with the SOC window opened to [0, 1].
-FASTSim keeps its own Leaf motor efficiency curve (efficiency vs power fraction) and its
-constant battery efficiency; mltd-opt uses its M loss map, the DM's no-load loss (MLTD) and
-the Saft cell resistance. The energy compared is the chemical energy out of the battery net of
-regeneration, per km (FASTSim ``energy_out_chemical_joules`` / distance; mltd-opt
-``energy_wh_per_km``).
+FASTSim's density from it), SOC 0.9 at the start with the SOC window opened to [0, 1]. FASTSim
+keeps its own Leaf motor efficiency curve (efficiency vs power fraction) and its constant
+battery efficiency; mltd-opt uses its M loss map, the DM's no-load loss (MLTD) and the Saft cell
+resistance. FASTSim 3.1 stops a whole run with an error at a step it cannot solve (nds-30:
+regenerative braking beyond its charge power); such a drive is compared again, both models, up
+to that step. The energy compared is the chemical energy out of the battery net of regeneration,
+per km (FASTSim ``energy_out_chemical_joules`` / distance; mltd-opt ``energy_wh_per_km``).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import subprocess
 import sys
 from pathlib import Path
 
-CYCLES = ("udds", "hwfet", "nds-8", "nds-15", "nds-31")
+CYCLES = ("udds", "hwfet", "nds-8", "nds-15", "nds-31", "nds-30")
 LEAF = "2016 Nissan Leaf 30 kWh thrml.yaml"
 
 
@@ -79,7 +81,13 @@ def _fastsim_worker() -> None:
             }
         )
         sd = fsim.SimDrive(veh, c, sim_params)
-        sd.run()
+        try:
+            sd.run()
+        except RuntimeError as e:  # FASTSim stops the whole run at a step it cannot solve
+            msg = str(e)
+            step = msg.split("time step:", 1)[1].split()[0] if "time step:" in msg else "-1"
+            out[name] = {"error": " ".join(msg.split())[:600], "failed_step": int(step)}
+            continue
         r = sd.to_dict()
         res = r["veh"]["pt_type"]["BEV"]["res"]["state"]
         km = r["veh"]["state"]["dist_meters"] / 1e3
@@ -89,6 +97,23 @@ def _fastsim_worker() -> None:
             "cyc_met": bool(r["veh"]["state"]["cyc_met_overall"]),
         }
     print(json.dumps(out))
+
+
+def _run_fastsim(fastsim_python: str, car: dict, loaded: dict) -> dict:
+    """FASTSim's results of the cycles ``loaded`` (name -> DriveCycle), from its own venv."""
+    traces = {
+        name: {"time_s": c.time_s.tolist(), "speed_mps": c.speed_mps.tolist()}
+        for name, c in loaded.items()
+    }
+    p = subprocess.run(
+        [fastsim_python, __file__, "--fastsim-worker"],
+        input=json.dumps({"car": car, "cycles": traces}),
+        capture_output=True,
+        text=True,
+    )
+    if p.returncode != 0:
+        raise RuntimeError(f"the FASTSim worker failed: {p.stderr.strip()[-2000:]}")
+    return json.loads(p.stdout)
 
 
 def crosscheck(fastsim_python: str) -> dict:
@@ -102,7 +127,9 @@ def crosscheck(fastsim_python: str) -> dict:
     Returns
     -------
     dict
-        ``{"fastsim_version", "rows": [{cycle, fastsim_wh_per_km, <kind>_wh_per_km, ...}]}``.
+        ``{"fastsim_version", "rows": [{cycle, km, fastsim_wh_per_km, <kind>_wh_per_km, ...}]}``;
+        a cycle FASTSim cannot finish has ``fastsim_error`` and is compared again up to the
+        step where FASTSim stopped (row ``<name>[:<step>]``).
     """
     from mltd_opt import cycles
     from mltd_opt.analysis import cycle_sim
@@ -123,29 +150,32 @@ def crosscheck(fastsim_python: str) -> dict:
         "m_power_w": cfg.traction_motor.rated_power_w,
         "eta_t": from_config(cfg).eta_t,
     }
-    traces = {}
-    ours = {}
-    for name in CYCLES:
-        c = cycles.load(name).flat()
-        traces[name] = {"time_s": c.time_s.tolist(), "speed_mps": c.speed_mps.tolist()}
+    loaded = {name: cycles.load(name).flat() for name in CYCLES}
+    fs = _run_fastsim(fastsim_python, car, loaded)
+    for name, c in list(loaded.items()):
+        # where FASTSim failed at a step, both compare on the cycle up to that step
+        step = fs[name].get("failed_step", -1) if "error" in fs[name] else None
+        if step is not None and step > 2:
+            part = dataclasses.replace(
+                c,
+                **{k: getattr(c, k)[:step] for k in ("time_s", "speed_mps", "kappa_1pm")},
+                grade_rad=c.grade_rad[:step],
+                bridged=c.bridged[:step],
+                name=f"{name}[:{step}]",
+            )
+            loaded[part.name] = part
+            fs.update(_run_fastsim(fastsim_python, car, {part.name: part}))
+    rows = []
+    for name, c in loaded.items():
+        row = {"cycle": name, "km": c.distance_m / 1e3}
+        if "error" in fs[name]:
+            row["fastsim_error"] = fs[name]["error"]
+        else:
+            row["fastsim_wh_per_km"] = fs[name]["wh_per_km"]
+            row["fastsim_cycle_met"] = fs[name]["cyc_met"]
         for kind in KINDS:
             r = cycle_sim.simulate(cfg.replace(drivetrain__kind=kind), c, "zero")
-            ours[(name, kind)] = r.energy_wh_per_km
-    p = subprocess.run(
-        [fastsim_python, __file__, "--fastsim-worker"],
-        input=json.dumps({"car": car, "cycles": traces}),
-        capture_output=True,
-        text=True,
-    )
-    if p.returncode != 0:
-        raise RuntimeError(f"the FASTSim worker failed: {p.stderr.strip()[-2000:]}")
-    fs = json.loads(p.stdout)
-    rows = []
-    for name in CYCLES:
-        row = {"cycle": name, "fastsim_wh_per_km": fs[name]["wh_per_km"]}
-        row["fastsim_cycle_met"] = fs[name]["cyc_met"]
-        for kind in KINDS:
-            row[f"{kind}_wh_per_km"] = ours[(name, kind)]
+            row[f"{kind}_wh_per_km"] = r.energy_wh_per_km
         rows.append(row)
     return {"fastsim_version": fs["fastsim_version"], "car": car, "rows": rows}
 
