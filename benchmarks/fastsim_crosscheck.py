@@ -30,7 +30,6 @@ per km (FASTSim ``energy_out_chemical_joules`` / distance; mltd-opt ``energy_wh_
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import subprocess
 import sys
@@ -156,13 +155,7 @@ def crosscheck(fastsim_python: str) -> dict:
         # where FASTSim failed at a step, both compare on the cycle up to that step
         step = fs[name].get("failed_step", -1) if "error" in fs[name] else None
         if step is not None and step > 2:
-            part = dataclasses.replace(
-                c,
-                **{k: getattr(c, k)[:step] for k in ("time_s", "speed_mps", "kappa_1pm")},
-                grade_rad=c.grade_rad[:step],
-                bridged=c.bridged[:step],
-                name=f"{name}[:{step}]",
-            )
+            part = c.head(step)
             loaded[part.name] = part
             fs.update(_run_fastsim(fastsim_python, car, {part.name: part}))
     rows = []

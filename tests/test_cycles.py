@@ -461,3 +461,16 @@ def test_load_unknown_name_did_you_mean():
     with pytest.raises(CycleError, match=r"cycle file nowhere/x.csv not found"):
         cycles.load("nowhere/x.csv")
     assert cycles.load("UDDS").name == "udds"
+
+
+def test_head_keeps_the_first_samples():
+    """head(n): the first n samples of every column, the distance of those samples alone."""
+    c = cycles.load("nds-15")
+    h = c.head(100)
+    assert len(h) == 100 and h.name == "nds-15[:100]"
+    np.testing.assert_array_equal(h.speed_mps, c.speed_mps[:100])
+    np.testing.assert_array_equal(h.kappa_1pm, c.kappa_1pm[:100])
+    by_hand = np.sum(0.5 * (c.speed_mps[1:100] + c.speed_mps[:99]) * np.diff(c.time_s[:100]))
+    assert h.distance_m == pytest.approx(by_hand, rel=1e-12)
+    with pytest.raises(cycles.CycleError, match="at least 2 samples"):
+        c.head(1)

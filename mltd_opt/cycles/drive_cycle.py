@@ -263,6 +263,25 @@ class DriveCycle:
             notes={**self.notes, "flat": True},
         )
 
+    def head(self, samples: int) -> DriveCycle:
+        """The cycle's first ``samples`` samples (e.g. where another model stopped).
+
+        Parameters
+        ----------
+        samples : int
+            Number of samples kept, at least 2.
+
+        Returns
+        -------
+        DriveCycle
+            The shortened copy, named ``<name>[:<samples>]``.
+        """
+        n = int(samples)
+        cols = ("time_s", "speed_mps", "kappa_1pm", "grade_rad", "bridged")
+        return dataclasses.replace(
+            self, **{k: getattr(self, k)[:n] for k in cols}, name=f"{self.name}[:{n}]"
+        )
+
     def resample(self, dt_s: float) -> DriveCycle:
         """The cycle on a uniform time grid, every channel interpolated linearly in time.
 

@@ -16,6 +16,7 @@ from mltd_opt import cycles
 from mltd_opt.analysis import cycle_sim
 from mltd_opt.analysis.tv_policy import POLICIES
 from mltd_opt.config import Config
+from mltd_opt.drivetrain import KINDS
 from mltd_opt.paper.figures.cycles import (
     plot_cycle_map,
     plot_cycle_traces,
@@ -26,9 +27,9 @@ from mltd_opt.paper.sections import report_section, save_figure
 
 __all__ = ["DRIVES", "MAP_DRIVE", "FASTSIM_REFERENCE", "section_cycles"]
 
-DRIVES = ("udds", "hwfet", "nds-8", "nds-15", "nds-31")
-"""The section's drives: the two EPA schedules and three real drives (urban 8 km, suburban
-15 km, highway 52 km)."""
+DRIVES = ("udds", "hwfet", "nds-8", "nds-15", "nds-31", "nds-30")
+"""The section's drives: the two EPA schedules and four real drives (urban 8 km, suburban
+15 km, highway 52 km, highway 234 km)."""
 
 MAP_DRIVE = "nds-15"
 """The drive drawn on the map and the traces."""
@@ -53,11 +54,22 @@ FASTSIM_REFERENCE = {
         "nds-8": 116.80,
         "nds-15": 114.15,
         "nds-31": 153.80,
+        "nds-30": 182.41,
     },
-    "trace_met": {"udds": True, "hwfet": True, "nds-8": True, "nds-15": False, "nds-31": False},
+    "trace_met": {
+        "udds": True,
+        "hwfet": True,
+        "nds-8": True,
+        "nds-15": False,
+        "nds-31": False,
+        "nds-30": False,
+    },
+    "samples": {"nds-30": 6878},
 }
 """FASTSim 3.1.0 energy per km at the battery (chemical, net of regeneration) of the flat
-drives, with how they were made (``benchmarks/fastsim_crosscheck.py``)."""
+drives, with how they were made (``benchmarks/fastsim_crosscheck.py``). ``samples``: a drive
+compared on its first samples only (FASTSim stops nds-30 with an error at step 6878, a
+regenerative braking beyond its 80 kW charge power; the first 202.4 km)."""
 
 
 def _has_cornering_resistance(cfg: Config) -> bool:
@@ -74,14 +86,15 @@ def _energy_lines(rows: list[dict], title: str) -> list[str]:
         title,
         "",
         "| drive | kind | policy | E [W h/km] | regen [W h/km] | SOC end | actuator [W h] | "
-        "actuator active [s] | grip-limited | actuator-limited | status |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "actuator active [s] | grip-limited | beyond grip | actuator-limited | status |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
             f"| {r['cycle']} | {r['kind']} | {r['policy']} | {r['energy_wh_per_km']:.2f} | "
             f"{r['regen_wh_per_km']:.2f} | {r['soc_end']:.4f} | {r['actuator_energy_wh']:.2f} | "
             f"{r['actuator_active_s']:.0f} | {100 * r['grip_limited_share']:.1f} % | "
+            f"{100 * r['beyond_grip_share']:.1f} % | "
             f"{100 * r['actuator_limited_share']:.1f} % | {_status(r)} |"
         )
     return lines
@@ -89,9 +102,14 @@ def _energy_lines(rows: list[dict], title: str) -> list[str]:
 
 def _fastsim_lines(cfg: Config) -> list[str]:
     ref = FASTSIM_REFERENCE
-    flat = cycle_sim.energy_table(cfg, DRIVES, ("zero",), flat=True)
-    ours = {(r["cycle"], r["kind"]): r["energy_wh_per_km"] for r in flat}
-    kinds = list(dict.fromkeys(r["kind"] for r in flat))  # the kinds the simulation covers
+    ours = {}
+    for name in DRIVES:
+        drive = cycles.load(name).flat()
+        drive = drive.head(ref["samples"][name]) if name in ref["samples"] else drive
+        for kind in KINDS:
+            r = cycle_sim.simulate(cfg.replace(drivetrain__kind=kind), drive, "zero")
+            ours[(name, kind)] = r.energy_wh_per_km
+    kinds = list(KINDS)
     lines = [
         f"Cross-check, policy zero, every drive flat, against FASTSim {ref['version']} "
         f"({ref['date']}; `{ref['command']}`). The FASTSim car: {ref['car']}.",
@@ -106,7 +124,9 @@ def _fastsim_lines(cfg: Config) -> list[str]:
         cells = " | ".join(
             f"{ours[(name, k)]:.2f} | {100 * (ours[(name, k)] / fs - 1):+.1f} %" for k in kinds
         )
-        lines.append(f"| {name} | {fs:.2f} | {ref['trace_met'][name]} | {cells} |")
+        part = ref["samples"].get(name)
+        label = f"{name} (first {part} samples)" if part else name
+        lines.append(f"| {label} | {fs:.2f} | {ref['trace_met'][name]} | {cells} |")
     lines += [
         "",
         "The differences come from the powertrain models (FASTSim: one efficiency curve of M "
@@ -131,13 +151,20 @@ def section_cycles(cfg: Config, out: Path, quick: bool) -> Section:
         "the speed trace, a_y = v^2 kappa from the measured curvature, grade from the smoothed "
         "GPS elevation, the steady-turn wheel speeds, regeneration through the front axle "
         "within M's envelope, the front grip and the battery's charge limit (friction brakes "
-        "for the rest), no auxiliary load, SOC from 0.9. Energy = energy drawn from the cells "
+        "for the rest), no auxiliary load, SOC from 0.9. Every drivetrain kind: the twin motors "
+        "as two machines, each at its wheel's speed, in its own envelope, with its own loss and "
+        "inverter, regenerating through both. Energy = energy drawn from the cells "
         "(V_oc I), net of regeneration. Policies (tv_policy.py): zero = no vectoring; "
         "max_grip = the split that maximises the remaining lateral grip at each step; "
         "min_energy = the split that minimises the machines' input at each step (never above "
         "zero). Grip-limited: share of moving steps whose (a_x, a_y) is beyond the tyres' grip "
-        "at the applied split; actuator-limited: share where the actuator's envelope held the "
-        "policy back.",
+        "at the applied split; beyond grip: share beyond the grip at every split in the "
+        "drivetrain's bounds (|a_y| > a_y*(v, a_x) of the fast cornering solver); "
+        "actuator-limited: share where the actuator's envelope held the policy back. Actuator "
+        "energy: the DM's own for the MLTD; for brake_tv, clutch_tvd and twin_motor (no "
+        "vectoring machine of their own) the split's cost, the machines' energy at the applied "
+        "split minus at zeta = 0. nds-30 (234 km) needs more than the pack holds: its SOC "
+        "falls below 0 (status limited; the cells are evaluated at SOC 0 beyond it).",
         "",
         *_energy_lines(rows, "Energy per km by drive, drivetrain kind and policy:"),
     ]
