@@ -195,3 +195,27 @@ def test_grip_limited_and_beyond_grip_shares_on_a_slippery_road(kind):
     traction = (tr["tractive_force_n"] > 0) & ~tr["actuator_limited"]
     assert np.all(tr["beyond_grip"][traction & tr["grip_limited"]])
     assert r.beyond_grip_share <= r.grip_limited_share
+
+
+def test_cli_twin_motors(tmp_path):
+    """``mltd-opt cycle --set drivetrain.kind=twin_motor`` simulates (it used to exit 2); the
+    trace names both motors."""
+    import json
+    import subprocess
+    import sys
+
+    import pyarrow.parquet as pq
+
+    args = ["cycle", "--cycle", "nds-8", "--set", "drivetrain.kind=twin_motor"]
+    args += ["--policy", "min_energy", "--json", "--out", str(tmp_path)]
+    p = subprocess.run(
+        [sys.executable, "-m", "mltd_opt.cli", *args], capture_output=True, text=True, check=False
+    )
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["kind"] == TWIN and d["status"] == "ok"
+    assert (
+        d["actuator_energy_wh"] == pytest.approx(d["split_energy_wh"]) and d["split_energy_wh"] < 0
+    )
+    cols = set(pq.read_table(d["trace_file"]).column_names)
+    assert {"t_m_left_nm", "t_m_right_nm", "p_split_w", "beyond_grip"} <= cols
