@@ -94,7 +94,7 @@ _LEFT = TURNS.index("left")
 _RIGHT = TURNS.index("right")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DriveSamples:
     """The simulation steps of some cycles, pooled (1-D arrays, one entry per step).
 
@@ -212,7 +212,7 @@ def _band_text(edges, k: int, fmt: str) -> str:
     return f"{lo:{fmt}}-{hi:{fmt}}"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DutyBins:
     """The distance shares of a duty and the representative condition of every bin.
 

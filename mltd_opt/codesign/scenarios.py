@@ -108,7 +108,7 @@ class ScenarioSet:
     requirements: Requirements = field(default_factory=Requirements)
     bounds: Bounds = field(default_factory=Bounds)
     source: str = ""
-    duty: Any = None
+    duty: Any = field(default=None, compare=False)
 
     def __post_init__(self):
         if not len(self.speeds_kmh):
