@@ -53,12 +53,12 @@ def fingerprint(cfg: Config) -> str:
     Parameters
     ----------
     cfg : Config
-        Design case.
+        The config to identify (every section; name and source are left out).
 
     Returns
     -------
     str
-        Hex digest.
+        Hex digest, the same for equal configs loaded from different paths.
     """
     plain = dataclasses.replace(cfg, name="", source="")
     return hashlib.sha256(repr(plain).encode()).hexdigest()
@@ -99,7 +99,7 @@ def stored_bins(cfg: Config) -> duty.DutyBins | None:
     Parameters
     ----------
     cfg : Config
-        Design case.
+        The design case the duty is wanted for.
 
     Returns
     -------
