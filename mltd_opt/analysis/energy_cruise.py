@@ -12,14 +12,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from mltd_opt import drivetrain as drivetrains
 from mltd_opt.analysis.conditions import TURNS
 from mltd_opt.analysis.energy_efficiency import SystemEfficiency, system_efficiency, turn_index
-from mltd_opt.analysis.powertrain import (
-    OperatingPoints,
-    distributing_motor,
-    operating_points,
-    traction_motor,
-)
+from mltd_opt.analysis.powertrain import OperatingPoints, operating_points
 from mltd_opt.battery import (
     BatteryPack,
     DischargeResult,
@@ -118,13 +114,16 @@ def _with_rolling_cut(cfg: Config, cut_pct: float) -> Config:
     return cfg.replace(vehicle__rolling_resistance_coefficient=c_r)
 
 
-def _status(ops: OperatingPoints, i: int, j: int, motor, dm) -> tuple[str, str, tuple]:
+_LABELS = {"m": "M", "dm": "DM"}
+
+
+def _status(ops: OperatingPoints, i: int, j: int, machines: dict) -> tuple[str, str, tuple]:
     """Status, reason and binding machine limits of one cruise point (status vocabulary).
 
     ``limited`` where the cornering optimum holds a machine at a limit (named in the reason)
     and the point is delivered there; ``infeasible`` where it cannot be delivered (a machine
-    outside its envelope, a turn tighter than the wheelbase) or the cornering problem has no
-    solution; ``failed`` where the cornering solver failed.
+    of ``machines`` outside its envelope, a turn tighter than the wheelbase) or the cornering
+    problem has no solution; ``failed`` where the cornering solver failed.
     """
     turning = TURNS[i] != "straight"
     limits = tuple(ops.active_limits[i][j]) if turning and ops.active_limits else ()
@@ -139,12 +138,11 @@ def _status(ops: OperatingPoints, i: int, j: int, motor, dm) -> tuple[str, str, 
         st = worst([st, Status.INFEASIBLE])
         why.append("turn radius below the wheelbase (geometry not physical)")
     # a limited turn sits on the envelope to the NLP's tolerance (1e-9 scaled): not outside
-    if not bool(motor.in_envelope(ops.t_m[i, j], ops.omega_m[i, j], margin=-1e-6)):
-        st = worst([st, Status.INFEASIBLE])
-        why.append("M outside its envelope")
-    if dm is not None and not bool(dm.in_envelope(ops.t_dm[i, j], ops.omega_dm[i, j], -1e-6)):
-        st = worst([st, Status.INFEASIBLE])
-        why.append("DM outside its envelope")
+    for n, machine in machines.items():
+        t, w = ops.machine_torque_nm[n][i, j], ops.machine_speed_radps[n][i, j]
+        if not bool(machine.in_envelope(t, w, margin=-1e-6)):
+            st = worst([st, Status.INFEASIBLE])
+            why.append(f"{_LABELS.get(n, n)} outside its envelope")
     if limits:
         st = worst([st, Status.LIMITED])
         why.append(f"machine limits bind: {', '.join(limits)}")
@@ -184,6 +182,9 @@ class CruiseEnergy:
     loss_breakdown_w : dict
         :data:`~mltd_opt.analysis.energy_efficiency.LOSS_TERMS` [W]: ``p_cg_w`` plus their sum
         is ``p_mg_w``.
+    machine_loss_w : dict
+        Machine name -> its motor and inverter loss [W] (``m``, ``dm``; ``m_left`` and
+        ``m_right`` for twin motors, which add up to ``loss_breakdown_w["m"]``).
     zeta : float
         Torque vectoring ratio applied [-] (``+zeta*`` left, 0 straight, ``-zeta*`` right).
     radius_m : float
@@ -191,7 +192,7 @@ class CruiseEnergy:
     eta_sys, eta_sys_cg : float
         Eq 49 and the ``F_trac v`` variant [-].
     p_mg_w : float
-        Constant electrical demand ``P_m + P_dm`` [W].
+        Constant electrical demand, every machine's DC-bus power (``P_m + P_dm``) [W].
     p_wheels_w, p_cg_w : float
         Wheel power and ``F_trac v`` [W].
     p_battery_w : float
@@ -214,6 +215,7 @@ class CruiseEnergy:
     reason: str
     active_limits: list
     loss_breakdown_w: dict
+    machine_loss_w: dict
     zeta: float
     radius_m: float
     eta_sys: float
@@ -228,14 +230,15 @@ class CruiseEnergy:
     discharge: DischargeResult
 
 
-def _cruise_at(cfg, ops, eff, i, j, pack, motor, dm, soc_start, soc_end, cut) -> CruiseEnergy:
+def _cruise_at(cfg, ops, eff, i, j, pack, machines, soc_start, soc_end, cut) -> CruiseEnergy:
     v_kmh = float(ops.speed_kmh[j])
     turn = TURNS[i]
     p_mg = float(eff.p_input_w[i, j])
     res = _discharge(pack, p_mg, v_kmh / 3.6, soc_start, soc_end, f"{turn} at {v_kmh:g} km/h")
     zeta = float(ops.zeta[i, j])
-    status, reason, limits = _status(ops, i, j, motor, dm)
+    status, reason, limits = _status(ops, i, j, machines)
     breakdown = {k: float(a[i, j]) for k, a in eff.loss_breakdown_w().items()}
+    machine_loss = {k: float(a[i, j]) for k, a in eff.machine_loss_w.items()}
     return CruiseEnergy(
         speed_kmh=v_kmh,
         turn=turn,
@@ -245,6 +248,7 @@ def _cruise_at(cfg, ops, eff, i, j, pack, motor, dm, soc_start, soc_end, cut) ->
         reason=reason,
         active_limits=list(limits),
         loss_breakdown_w=breakdown,
+        machine_loss_w=machine_loss,
         zeta=zeta,
         radius_m=float(ops.radius_m[j]),
         eta_sys=float(eff.eta_sys[i, j]),
@@ -316,9 +320,9 @@ def cruise_energy(
     cut = check_cut(rolling_cut_pct)
     c = _with_rolling_cut(cfg, cut)
     ops = operating_points(c, np.array([v]), mu, zeta_opt=zeta_opt, ay_mps2=ay_mps2)
-    motor, dm = traction_motor(c), distributing_motor(c)
-    eff = system_efficiency(c, ops, motor, dm)
-    return _cruise_at(c, ops, eff, i, 0, battery_pack(c), motor, dm, soc_start, soc_end, cut)
+    eff = system_efficiency(c, ops)
+    machines = drivetrains.from_config(c).electric_machines
+    return _cruise_at(c, ops, eff, i, 0, battery_pack(c), machines, soc_start, soc_end, cut)
 
 
 @dataclass(frozen=True)
@@ -423,8 +427,8 @@ def energy_vs_speed(
     for s in speeds:
         check_speed(float(s))
     ops = operating_points(cfg, speeds, mu)
-    motor, dm = traction_motor(cfg), distributing_motor(cfg)
-    eff = system_efficiency(cfg, ops, motor, dm)
+    eff = system_efficiency(cfg, ops)
+    machines = drivetrains.from_config(cfg).electric_machines
     pack = battery_pack(cfg)
     shape = eff.p_input_w.shape
     e_c, rng, p_b = np.empty(shape), np.empty(shape), np.empty(shape)
@@ -432,7 +436,7 @@ def energy_vs_speed(
     reason = [[""] * speeds.size for _ in TURNS]
     for i in range(len(TURNS)):
         for j in range(speeds.size):
-            r = _cruise_at(cfg, ops, eff, i, j, pack, motor, dm, soc_start, soc_end, 0.0)
+            r = _cruise_at(cfg, ops, eff, i, j, pack, machines, soc_start, soc_end, 0.0)
             e_c[i, j], rng[i, j], p_b[i, j] = r.energy_wh_per_km, r.range_km, r.p_battery_w
             status[i][j], reason[i][j] = r.status, r.reason
     return EnergyVsSpeed(

@@ -11,8 +11,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mltd_opt import drivetrain as drivetrains
 from mltd_opt.analysis.conditions import TURNS
-from mltd_opt.analysis.powertrain import OperatingPoints, distributing_motor, traction_motor
+from mltd_opt.analysis.cruise_points import machine_powers
+from mltd_opt.analysis.powertrain import OperatingPoints
 from mltd_opt.config import Config
 from mltd_opt.machines import ElectricMachine
 
@@ -44,14 +46,19 @@ LOSS_TERMS = (
     "planetary",
     "balance_shaft",
     "transmission",
+    "brake",
+    "clutch_slip",
     "m",
     "dm",
 )
 """The powers [W] that carry the machines' electrical input P_mg down to F_trac v (straight):
 ``path_length`` (P_w - (F_trac + F_cr) v: the wheels' longer paths), ``cornering_resistance``
 (F_cr v, 0 when the option is off), the gear losses ``pinion``, ``planetary`` (both sets),
-``balance_shaft`` and ``transmission`` (eta_t on the net power; 0 with the mesh model), ``m``
-and ``dm`` (motor and inverter losses)."""
+``balance_shaft`` and ``transmission`` (eta_t on the net power; 0 with the mesh model), the
+vectoring actuators' dissipation ``brake`` (brake vectoring) and ``clutch_slip`` (clutch
+vectoring), 0 for the other kinds, ``m`` (the traction motors' motor and inverter losses: M's,
+or both twin motors' together, each at its own point with its own inverter) and ``dm`` (the
+DM's; 0 without one)."""
 
 
 @dataclass(frozen=True)
@@ -74,15 +81,20 @@ class TurningPenalty:
         power (zero in straight driving), the balance shaft's drag.
     ``transmission_w``
         eta_t on the net power (the constant-efficiency model; 0 with the mesh model).
+    ``brake_w``, ``clutch_slip_w``
+        The brake's and the clutches' dissipation (brake and clutch vectoring; 0 otherwise).
     ``m_loss_w``
         ``L_m(P_w,turn / (eta_t w_m), w_m,turn) - L_m,straight``: the change of M's loss
-        (motor and inverter) if M alone supplied the turn's wheel power, at the turn's M speed.
+        (motor and inverter) if M alone supplied the turn's wheel power, at the turn's M speed
+        (twin motors: each motor half of it, at its own speed).
     ``recirculation_w``
         ``L_m(T_m', w_m) - L_m(P_w,turn / (eta_t w_m), w_m)``: the change of M's loss caused by
         the DM's mechanical power ``T_dm w_dm`` passing through M. Right turn: the DM
         generates, M supplies the wheels *and* the power the DM returns to the bus (power
         recirculation), so M works harder: positive. Left turn: the DM motors and takes over
-        part of M's load: negative.
+        part of M's load: negative. For the other kinds it is the change of the traction
+        motors' loss from that even share to the commanded point (brake vectoring: M's extra
+        torque against the brake; twin motors: the uneven split).
     ``dm_loss_w``
         ``L_dm,turn - L_dm,straight`` with ``L_dm = P_dm - T_dm w_dm`` (DM electrical minus
         mechanical power: its motor and inverter losses, motoring or generating).
@@ -98,6 +110,8 @@ class TurningPenalty:
     planetary_w: np.ndarray
     balance_shaft_w: np.ndarray
     transmission_w: np.ndarray
+    brake_w: np.ndarray
+    clutch_slip_w: np.ndarray
     m_loss_w: np.ndarray
     recirculation_w: np.ndarray
     dm_loss_w: np.ndarray
@@ -110,6 +124,8 @@ class TurningPenalty:
         "planetary_w",
         "balance_shaft_w",
         "transmission_w",
+        "brake_w",
+        "clutch_slip_w",
         "m_loss_w",
         "recirculation_w",
         "dm_loss_w",
@@ -159,9 +175,10 @@ class SystemEfficiency:
         Speeds [km/h].
     p_m_w, p_dm_w : ndarray
         DC-bus electrical power of M and DM incl. inverters [W] (positive motoring; the DM
-        is negative in the right turn, where it generates and recirculates power).
+        is negative in the right turn, where it generates and recirculates power). For twin
+        motors ``p_m_w`` is both motors' together (``machine_power_w`` has each).
     p_m_mech_w, p_dm_mech_w : ndarray
-        Shaft powers ``T_m' w_m`` and ``T_dm w_dm`` [W].
+        Shaft powers ``T_m' w_m`` and ``T_dm w_dm`` [W] (twin motors: both motors' sum).
     p_wheels_w : ndarray
         Eq 49's ``P_w = T_wl w_wl + T_wr w_wr`` with the delivered (after eta_t) torques [W].
     p_cg_w : ndarray
@@ -182,6 +199,8 @@ class SystemEfficiency:
         The drivetrain's gear losses by name [W] (:attr:`OperatingPoints.gear_losses_w`).
     cornering_resistance_w : ndarray
         ``F_cr v`` [W] (zero when ``vehicle.cornering_resistance`` is off).
+    machine_power_w, machine_mech_w : dict
+        Machine name -> its DC-bus and shaft power [W] (every machine of the drivetrain).
     """
 
     speed_kmh: np.ndarray
@@ -198,6 +217,13 @@ class SystemEfficiency:
     has_dm: bool = True
     gear_losses_w: dict = field(default_factory=dict)
     cornering_resistance_w: np.ndarray | None = None
+    machine_power_w: dict = field(default_factory=dict)
+    machine_mech_w: dict = field(default_factory=dict)
+
+    @property
+    def machine_loss_w(self) -> dict:
+        """Machine name -> its motor and inverter loss ``P - T w`` [W]."""
+        return {n: self.machine_power_w[n] - self.machine_mech_w[n] for n in self.machine_power_w}
 
     @property
     def p_input_w(self) -> np.ndarray:
@@ -216,15 +242,17 @@ class SystemEfficiency:
 
     @property
     def transmission_loss_w(self) -> np.ndarray:
-        """Gear-train loss: machines' shaft power minus wheel power [W]."""
+        """Gear-train loss: machines' shaft power minus wheel power [W] (with the brake and
+        clutch dissipation of brake and clutch vectoring)."""
         dm = self.p_dm_mech_w if self.has_dm else 0.0
         return self.p_m_mech_w + dm - self.p_wheels_w
 
     def loss_breakdown_w(self) -> dict[str, np.ndarray]:
         """The :data:`LOSS_TERMS` [W]; ``p_cg_w`` plus their sum is ``p_input_w`` exactly.
 
-        The gear losses are the drivetrain's (mesh model) and ``transmission`` is the rest of
-        the shaft-to-wheel loss (all of it for the constant-efficiency model).
+        The gear losses are the drivetrain's (mesh model), ``brake`` and ``clutch_slip`` the
+        vectoring actuators' (from the drivetrain's operating point), and ``transmission`` is
+        the rest of the shaft-to-wheel loss (all of it for the constant-efficiency model).
 
         Returns
         -------
@@ -236,6 +264,8 @@ class SystemEfficiency:
         pinion = g.get("pinion", zero)
         planetary = g.get("planetary_right", zero) + g.get("planetary_left", zero)
         balance = g.get("balance_shaft", zero)
+        brake, slip = g.get("brake", zero), g.get("clutch_slip", zero)
+        gear = pinion + planetary + balance + brake + slip
         cr = zero if self.cornering_resistance_w is None else self.cornering_resistance_w
         return {
             "path_length": _snap(self.p_wheels_w - self.p_cg_w - cr),
@@ -243,7 +273,9 @@ class SystemEfficiency:
             "pinion": pinion,
             "planetary": planetary,
             "balance_shaft": balance,
-            "transmission": _snap(self.transmission_loss_w - pinion - planetary - balance),
+            "transmission": _snap(self.transmission_loss_w - gear),
+            "brake": brake,
+            "clutch_slip": slip,
             "m": self.m_loss_w,
             "dm": self.dm_loss_w if self.has_dm else zero,
         }
@@ -266,6 +298,8 @@ class SystemEfficiency:
             planetary_w=rel(b["planetary"]),
             balance_shaft_w=rel(b["balance_shaft"]),
             transmission_w=rel(b["transmission"]),
+            brake_w=rel(b["brake"]),
+            clutch_slip_w=rel(b["clutch_slip"]),
             m_loss_w=self.m_loss_alone_w - m_loss_straight,
             recirculation_w=self.m_loss_w - self.m_loss_alone_w,
             dm_loss_w=rel(b["dm"]),
@@ -288,9 +322,9 @@ def system_efficiency(
     ops : OperatingPoints
         Cruise operating points (:func:`mltd_opt.analysis.powertrain.operating_points`).
     motor, dm : ElectricMachine, optional
-        Default :func:`~mltd_opt.analysis.powertrain.traction_motor` and
-        :func:`~mltd_opt.analysis.powertrain.distributing_motor` of ``cfg`` (no DM for a
-        drivetrain without one).
+        Use these as M and DM instead of the drivetrain's (where it has them). Every machine
+        of ``cfg``'s drivetrain counts (:func:`~mltd_opt.analysis.cruise_points.machine_powers`:
+        the twin motors each at its own point, with its own inverter).
 
     Returns
     -------
@@ -298,21 +332,35 @@ def system_efficiency(
         ``P = T w + loss`` per machine (losses-based: the paper's ``T w / eta`` motoring and
         ``T w eta`` generating), see the module docstring for the loss bookkeeping.
     """
-    motor = motor or traction_motor(cfg)
-    p_m = np.asarray(motor.electrical_power_w(ops.t_m, ops.omega_m), float)
-    pm_mech = ops.t_m * ops.omega_m
+    machines = dict(drivetrains.from_config(cfg).electric_machines)
+    if motor is not None and "m" in machines:
+        machines["m"] = motor
+    if dm is not None and "dm" in machines:
+        machines["dm"] = dm
+    elec, mech = machine_powers(machines, ops.machine_torque_nm, ops.machine_speed_radps)
+    traction = ops.traction_machines
+    p_m = sum(elec[n] for n in traction)
+    pm_mech = sum(mech[n] for n in traction)
     pdm_mech = ops.t_dm * ops.omega_dm  # NaN without a DM
     if ops.has_dm:
-        dm = dm or distributing_motor(cfg)
-        p_dm = np.asarray(dm.electrical_power_w(ops.t_dm, ops.omega_dm), float)
+        p_dm = elec["dm"]
         p_in = p_m + p_dm
     else:
         p_dm, p_in = np.full_like(p_m, np.nan), p_m
     p_w = ops.wheel_power_w
     v = ops.speed_kmh / 3.6
     p_cg = np.broadcast_to(ops.tractive_force_n * v, p_w.shape).copy()
-    t_alone = p_w / (ops.eta_t * ops.omega_m)
-    m_loss_alone = np.asarray(motor.loss_w(t_alone, ops.omega_m), float)
+    # counterfactual: the traction motors share P_w / eta_t evenly, each at its own speed
+    m_loss_alone = sum(
+        np.asarray(
+            machines[n].loss_w(
+                p_w / (len(traction) * ops.eta_t * ops.machine_speed_radps[n]),
+                ops.machine_speed_radps[n],
+            ),
+            float,
+        )
+        for n in traction
+    )
     return SystemEfficiency(
         speed_kmh=np.asarray(ops.speed_kmh, float),
         p_m_w=p_m,
@@ -332,4 +380,6 @@ def system_efficiency(
             if ops.cornering_resistance_n is None
             else ops.cornering_resistance_n * v[None, :]
         ),
+        machine_power_w=elec,
+        machine_mech_w=mech,
     )

@@ -31,7 +31,7 @@ Modelling choices (see docs/guide.md, "Modelling choices and deviations from the
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
@@ -39,6 +39,7 @@ from scipy.optimize import brentq
 from mltd_opt import drivetrain as drivetrains
 from mltd_opt.analysis import cornering
 from mltd_opt.analysis.conditions import TURNS, Conditions, wheel_speeds
+from mltd_opt.analysis.cruise_points import OperatingPoints, machine_array
 from mltd_opt.analysis.machine_limits import (
     binding_limits,
     limited_turns,
@@ -90,7 +91,8 @@ def traction_motor(cfg: Config) -> ElectricMachine:
     if "m" not in dt.electric_machines:
         raise ValueError(
             f"drivetrain.kind = {dt.kind!r} has no single traction motor M (machines: "
-            f"{', '.join(dt.machines)}); its operating points and energy are in `mltd-opt compare`"
+            f"{', '.join(dt.machines)}); take them from drivetrain.from_config(cfg)"
+            ".electric_machines"
         )
     return dt.electric_machines["m"]
 
@@ -284,119 +286,6 @@ def cornering_resistance_force(cfg: Config, conditions: Conditions) -> np.ndarra
     return np.asarray(cornering_resistance(cfg.vehicle, c.speed_mps, np.abs(c.ay_mps2)), float)
 
 
-def _machine(op: DrivetrainOperatingPoint, name: str, what: str) -> np.ndarray:
-    """A machine's torque or speed as an array; NaN for a machine the drivetrain lacks."""
-    table = op.torque if what == "torque" else op.speed
-    ref = np.asarray(op.t_wl, float)
-    if name not in table:
-        return np.full_like(ref, np.nan)
-    return np.broadcast_to(np.asarray(table[name], float), ref.shape).copy()
-
-
-@dataclass(frozen=True)
-class OperatingPoints:
-    """Cruise operating points of M and DM for straight driving and optimal turns.
-
-    Arrays have shape (3, n): rows are the conditions' turns TURNS = (left, straight, right),
-    i.e. kappa > 0, = 0, < 0 (``conditions``), columns speeds. Torques [N m], speeds [rad/s],
-    radii [m], powers [W]. For a drivetrain without a DM (``"dm" not in machines``) the DM
-    torque and speed are NaN. ``gear_losses_w`` holds the drivetrain's gear losses by name
-    ((3, n) [W]: ``pinion``, ``planetary_right``, ``planetary_left``, ``balance_shaft`` for the
-    mesh model, ``transmission`` for eta_t on the net power), ``cornering_resistance_n`` the
-    cornering resistance in the tractive force ((3, n) [N], zero when the option is off) and
-    ``active_limits`` per speed the machine limits (``m_*``, ``dm_*``) binding in the cornering
-    optimum (empty when none, or when the cornering problem has no machine limits).
-    """
-
-    speed_kmh: np.ndarray
-    mu: float
-    zeta_opt: np.ndarray  # (n,) left-turn optimum
-    ay_opt_mps2: np.ndarray  # (n,)
-    status: tuple  # (n,) cornering status per speed
-    radius_m: np.ndarray  # (n,) R*
-    wheel_radii_m: dict  # "front_left" ... -> (n,) left turn
-    geometry_physical: np.ndarray  # (n,) R* > wheelbase
-    t_m0: np.ndarray  # (n,) neutral motor torque
-    t_m: np.ndarray  # (3, n) compensated motor torque T_m'
-    t_dm: np.ndarray
-    omega_m: np.ndarray
-    omega_dm: np.ndarray
-    omega_wl: np.ndarray
-    omega_wr: np.ndarray
-    t_wl: np.ndarray  # delivered (after eta_t)
-    t_wr: np.ndarray
-    tractive_force_n: np.ndarray  # (n,)
-    eta_t: float = 1.0
-    extras: dict = field(default_factory=dict)
-    conditions: Conditions | None = None
-    kind: str = "mltd"
-    machines: tuple = ("m", "dm")
-    zeta_turns: np.ndarray | None = None  # (3, n) commanded zeta per turn, if not mirrored
-    active_limits: tuple = ()  # (3, n) nested tuples of the machine limits at their bound
-    machine_limits: bool = False  # whether a machine limit changed a limit turn (re-solved)
-    gear_losses_w: dict = field(default_factory=dict)  # loss name -> (3, n) [W]
-    cornering_resistance_n: np.ndarray | None = None  # (3, n) [N], zero when off
-
-    @property
-    def has_dm(self) -> bool:
-        """Whether the drivetrain carries a distributing motor."""
-        return "dm" in self.machines
-
-    @property
-    def wheel_power_w(self) -> np.ndarray:
-        """Delivered wheel power T_wl omega_wl + T_wr omega_wr [W] (eq 49's P_w)."""
-        return self.t_wl * self.omega_wl + self.t_wr * self.omega_wr
-
-    @property
-    def zeta(self) -> np.ndarray:
-        """Commanded zeta per (turn, speed) [-]: +zeta* left, 0 straight, -zeta* right.
-
-        With machine limits each turn has its own optimum (``zeta_turns``).
-        """
-        if self.zeta_turns is not None:
-            return self.zeta_turns
-        kappa = self.conditions.curvature_per_m
-        return np.where(kappa == 0, 0.0, np.sign(kappa) * self.zeta_opt)
-
-    def rows(self, motor: ElectricMachine | None = None, dm: ElectricMachine | None = None):
-        """One dict per (speed, turn) with the CLI contract's keys (rpm at the edge).
-
-        Parameters
-        ----------
-        motor : ElectricMachine, optional
-            Traction motor M; if given, each row gets its efficiency ``eta_m`` [-].
-        dm : ElectricMachine, optional
-            Distributing motor DM; if given, each row gets its efficiency ``eta_dm`` [-]
-            (NaN for a drivetrain without a DM).
-
-        Returns
-        -------
-        list of dict
-            Keys ``speed_kmh`` [km/h], ``turn``, ``t_m_nm`` [N m], ``omega_m_rpm`` [rpm],
-            ``t_dm_nm`` [N m], ``omega_dm_rpm`` [rpm] (NaN without a DM), ``zeta`` [-] (signed
-            by the turn) and optionally ``eta_m``, ``eta_dm``.
-        """
-        out = []
-        zeta = self.zeta
-        for i, turn in enumerate(TURNS):
-            for j, v in enumerate(self.speed_kmh):
-                d = {
-                    "speed_kmh": float(v),
-                    "turn": turn,
-                    "t_m_nm": float(self.t_m[i, j]),
-                    "omega_m_rpm": float(self.omega_m[i, j] / RPM),
-                    "t_dm_nm": float(self.t_dm[i, j]),
-                    "omega_dm_rpm": float(self.omega_dm[i, j] / RPM),
-                    "zeta": float(zeta[i, j]),
-                }
-                if motor is not None:
-                    d["eta_m"] = float(motor.efficiency(self.t_m[i, j], self.omega_m[i, j]))
-                if dm is not None:
-                    d["eta_dm"] = float(dm.efficiency(self.t_dm[i, j], self.omega_dm[i, j]))
-                out.append(d)
-        return out
-
-
 def operating_points(
     cfg: Config,
     speeds_kmh=None,
@@ -476,10 +365,10 @@ def operating_points(
         },
         geometry_physical=np.asarray(geo.is_physical),
         t_m0=dt.neutral_motor_torque(f_trac[1] * veh.wheel_radius_m),
-        t_m=_machine(op, "m", "torque"),
-        t_dm=_machine(op, "dm", "torque"),
-        omega_m=_machine(op, "m", "speed"),
-        omega_dm=_machine(op, "dm", "speed"),
+        t_m=machine_array(op, "m", "torque"),
+        t_dm=machine_array(op, "dm", "torque"),
+        omega_m=machine_array(op, "m", "speed"),
+        omega_dm=machine_array(op, "dm", "speed"),
         omega_wl=np.asarray(op.omega_wl),
         omega_wr=np.asarray(op.omega_wr),
         t_wl=np.asarray(op.t_wl),
@@ -498,6 +387,8 @@ def operating_points(
             for k, x in op.losses.items()
         },
         cornering_resistance_n=cornering_resistance_force(cfg, cond),
+        machine_torque_nm={n: machine_array(op, n, "torque") for n in dt.machines},
+        machine_speed_radps={n: machine_array(op, n, "speed") for n in dt.machines},
     )
 
 

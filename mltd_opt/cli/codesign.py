@@ -1,10 +1,43 @@
-"""``mltd-opt codesign``: co-optimise the gear ratios and the DM rating for energy."""
+"""``mltd-opt codesign``: co-optimise the gear ratios and the DM rating for energy.
+
+The co-design's design variables are the MLTD's: the ring-to-sun ratios k_r and k_l, the
+motor ratio r_m and the DM's torque and speed scales. Only ``drivetrain.kind = "mltd"`` has
+them; any other kind is refused in one line (exit 2) naming the field, because the open
+differential, brake and clutch vectoring and the twin motors have no k_r, k_l or DM (an r_m-only
+co-design of those kinds is not offered: their gear trains have no ratio constraint but r_m's,
+and their energy at the co-design's scenarios is in ``mltd-opt compare``).
+"""
 
 from __future__ import annotations
 
-from mltd_opt.cli.common import command, finish, load_cfg, print_json
+from mltd_opt.cli.common import UsageError, command, finish, load_cfg, print_json
 
-__all__ = ["register", "run"]
+__all__ = ["register", "run", "check_kind"]
+
+#: The drivetrain kind whose design variables the co-design optimises.
+CODESIGN_KIND = "mltd"
+
+
+def check_kind(cfg) -> None:
+    """Refuse a config whose drivetrain has none of the co-design's variables (k_r, k_l, DM).
+
+    Parameters
+    ----------
+    cfg : Config
+        The design case.
+
+    Raises
+    ------
+    UsageError
+        One line naming ``drivetrain.kind`` and why, for a kind other than the MLTD.
+    """
+    kind = cfg.drivetrain.kind
+    if kind != CODESIGN_KIND:
+        raise UsageError(
+            f"drivetrain.kind = {kind!r}: codesign co-optimises the MLTD's k_r, k_l, r_m and "
+            f"DM rating, which the {kind} drivetrain does not have; valid: "
+            f"drivetrain.kind = {CODESIGN_KIND!r} (compare the kinds with `mltd-opt compare`)"
+        )
 
 
 def run(ns) -> int:
@@ -19,11 +52,13 @@ def run(ns) -> int:
     Returns
     -------
     int
-        0 when the optimisation converged, else 1.
+        0 when the optimisation converged, else 1 (2 for a drivetrain kind other than the
+        MLTD, see :func:`check_kind`).
     """
     from mltd_opt.paper.codesign_section import codesign_cli_payload
 
     cfg = load_cfg(ns)
+    check_kind(cfg)
     d = codesign_cli_payload(cfg, ns.scenarios)
     status = str(d.get("status", "failed"))
     reason = str(d.get("reason", "") or d.get("codesign_status", "") or "")

@@ -51,6 +51,7 @@ def run(ns) -> int:
     int
         0 when every operating point has a result, else 1.
     """
+    from mltd_opt import drivetrain as drivetrains
     from mltd_opt.analysis import powertrain as pt
 
     if ns.out:
@@ -61,11 +62,12 @@ def run(ns) -> int:
     band = tuple(parse_spec(ns.dm_band_kmh, "dm-band-kmh"))
     if len(band) != 2:
         raise UsageError("--dm-band-kmh expects two speeds [km/h], e.g. 60,100")
-    m, dm = pt.traction_motor(cfg), pt.distributing_motor(cfg)
-    dp = pt.driving_performance(cfg, motor=m)
+    machines = drivetrains.from_config(cfg).electric_machines
+    m, dm = machines.get("m"), machines.get("dm")
+    dp = pt.driving_performance(cfg)
     ops = pt.operating_points(cfg, speeds, ns.mu)
     size = pt.size_distributing_motor(cfg, band, ns.mu)
-    rows = ops.rows(m, dm)
+    rows = ops.rows(m, dm, machines)
     status = worst(str(r.get("status", "ok")) for r in rows)
     reasons = sorted({str(r.get("reason", "")) for r in rows if r.get("reason")})
     reason = "; ".join(reasons)

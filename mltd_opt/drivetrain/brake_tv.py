@@ -123,7 +123,7 @@ class BrakeTV(SectionDrivetrain):
         -------
         list of LimitRow
             ``m_torque`` (T_m/T_max in [-1, 1]), ``brake_torque_left`` and
-            ``brake_torque_right`` (in [0, T_b,max] N m).
+            ``brake_torque_right`` (at most T_b,max N m; they are >= 0 by construction).
         """
         op = point_operating_point(self, point)
         t_bl, t_br = self.brake_torques(point.wheel_torque_total_nm, point.zeta)
@@ -133,8 +133,10 @@ class BrakeTV(SectionDrivetrain):
             machine_torque_row(
                 "m_torque", self.electric_machines["m"], op.torque["m"], op.speed["m"]
             ),
-            LimitRow("brake_torque_left", t_bl, 0.0, cap, scale),
-            LimitRow("brake_torque_right", t_br, 0.0, cap, scale),
+            # T_b >= 0 by construction (fmax): the lower bound -cap never binds, so an idle
+            # brake (T_b = 0, no gradient) is not reported as a binding limit
+            LimitRow("brake_torque_left", t_bl, -cap, cap, scale),
+            LimitRow("brake_torque_right", t_br, -cap, cap, scale),
         ]
 
     def straight_drive_motor(self) -> ElectricMachine:
