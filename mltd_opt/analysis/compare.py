@@ -5,21 +5,19 @@ Every kind of :data:`ARCHITECTURES` is the same vehicle, tyre, battery and motor
 ``[drivetrain]`` table are kept, so ``--set drivetrain.brake_torque_max_nm=...`` reaches
 brake_tv). Per kind and condition:
 
-* **a_y* with the actuator limits** (:func:`max_ay_with_limits`). The cornering NLP carries the
-  static ``zeta_bounds`` only; the point-dependent limits (each kind's ``limit_rows``: the
-  motors' torque envelopes, the brake torque limit, the clutches' capacity and slip direction)
-  are imposed here as zeta bounds computed per condition: :func:`zeta_range` evaluates the rows
-  on a zeta grid (refined by bisection at the edges) at the wheel speeds of a turn a_y and the
-  drive torque F_trac R_w of (v, a_x). Because the wheel speeds depend on a_y, the result is
-  the largest a_y at which the NLP with the bounds of that a_y still reaches it (a coarse scan
-  and a bisection over a_y); where the free optimum's zeta* is inside its own range nothing
-  binds (``ok``), else ``limited`` with the binding rows in ``active_limits``. When the
-  limits hook of the cornering NLP is wired, the same rows become NLP rows.
+* **a_y* with the actuator limits** (:func:`max_ay_with_limits`): the cornering NLP with the
+  drivetrain's limit rows (``cornering.problem_for(cfg, machine_limits=True)``: each kind's
+  ``limit_rows``, the motors' envelopes, the brake torque limit, the clutches' capacity and
+  slip direction, the DM's torque, power and speed) in the NLP itself. Where a row (or the
+  static zeta bound) binds the status is ``limited`` and ``active_limits`` names the rows. An
+  independent method, the NLP without limit rows under the per-condition zeta range of
+  :mod:`mltd_opt.analysis.compare_limits`, checks it in the tests.
 * **Energy on one turn** (:func:`cruise_on_turn`): straight, left and right cruise at the same
   speed and radius for every kind (the MLTD's R* by default), each kind at its own zeta* (of
-  a_x = 0) clipped to its range on that turn. Electrical input = sum of every machine's
-  ``electrical_power_w``; E_c from :func:`mltd_opt.battery.discharge` (eq 53); the losses by
-  term (machines, transmission, brake, clutch slip) close the balance.
+  a_x = 0) clipped to its range on that turn
+  (:func:`~mltd_opt.analysis.compare_limits.zeta_range`), through the energy module's chain
+  (:func:`mltd_opt.analysis.energy_cruise.cruise_turns`: every machine's DC-bus power with its
+  own inverter, E_c of eq 53, the loss terms that close the balance).
 * **Top speed and gradeability** (:func:`mltd_opt.analysis.powertrain.driving_performance`
   with the kind's straight-driving machine).
 * Studies over it (ranking in words, a_y* and E_c vs speed, g-g envelopes) are in
@@ -33,7 +31,6 @@ brake_tv). Per kind and condition:
 
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass, field
 
@@ -41,24 +38,20 @@ import numpy as np
 
 from mltd_opt import drivetrain as drivetrains
 from mltd_opt.analysis import cornering
-from mltd_opt.analysis.conditions import TURNS, Conditions, wheel_speeds
-from mltd_opt.analysis.energy_cruise import battery_pack
+from mltd_opt.analysis.compare_limits import feasible, zeta_range
+from mltd_opt.analysis.conditions import TURNS
+from mltd_opt.analysis.energy_cruise import cruise_turns
 from mltd_opt.analysis.powertrain import (
     driving_performance,
     straight_drive_motor,
 )
-from mltd_opt.battery import discharge
 from mltd_opt.config import Config
-from mltd_opt.drivetrain.vectoring_common import LimitPoint, machine_torque_row
 from mltd_opt.status import Status, worst
-from mltd_opt.units import KMH_TO_MPS
-from mltd_opt.vehicle import road_loads
+from mltd_opt.units import KMH_TO_MPS, MPS_TO_KMH
 
 __all__ = [
     "ARCHITECTURES",
     "kind_config",
-    "limit_rows",
-    "zeta_range",
     "LimitedCornering",
     "max_ay_with_limits",
     "TurnEnergy",
@@ -69,9 +62,6 @@ __all__ = [
 
 #: The compared kinds, in the order of the report.
 ARCHITECTURES = ("open_differential", "brake_tv", "clutch_tvd", "twin_motor", "mltd")
-_GRID = 401  # zeta grid of zeta_range
-_TOL = 0.0  # slack on a limit row (scaled): none, an accepted zeta satisfies every row
-_AY_SCAN = 8  # a_y scan points below the free optimum
 
 
 def kind_config(cfg: Config, kind: str) -> Config:
@@ -92,110 +82,6 @@ def kind_config(cfg: Config, kind: str) -> Config:
     if cfg.drivetrain.kind == kind:
         return cfg
     return cfg.replace(drivetrain__kind=kind)
-
-
-def limit_rows(dt, point) -> list:
-    """The drivetrain's limit rows at a point: its ``limit_rows`` or its machines' envelopes.
-
-    Parameters
-    ----------
-    dt : Drivetrain
-        The drivetrain.
-    point : LimitPoint
-        Wheel speeds [rad/s], total wheel torque [N m], zeta [-].
-
-    Returns
-    -------
-    list of LimitRow
-        ``dt.limit_rows(point)`` where the kind defines them, else one torque-envelope row per
-        machine (``m_torque``, ``dm_torque``).
-    """
-    own = getattr(dt, "limit_rows", None)
-    if own is not None:
-        return own(point)
-    op = dt.operating_point(point.omega_wl, point.omega_wr, point.wheel_torque_total_nm, point.zeta)
-    return [
-        machine_torque_row(f"{n}_torque", dt.electric_machines[n], op.torque[n], op.speed[n])
-        for n in dt.machines
-    ]
-
-
-def _turn_point(cfg: Config, speed_mps, ax_mps2, ay_mps2):
-    """Wheel speeds of the (signed) turn a_y and the drive torque F_trac R_w of (v, a_x)."""
-    veh = cfg.vehicle
-    cond = Conditions.create(speed_mps, ax_mps2, ay_mps2=ay_mps2)
-    w_l, w_r, _ = wheel_speeds(veh, cond)
-    t_w = float(road_loads(veh, speed_mps, ax_mps2).tractive) * veh.wheel_radius_m
-    return float(np.ravel(w_l)[0]), float(np.ravel(w_r)[0]), t_w
-
-
-def _feasible(dt, w_l, w_r, t_w, zeta) -> tuple[np.ndarray, list]:
-    """Per zeta: all rows satisfied; and the rows with each one's own feasibility."""
-    z = np.atleast_1d(np.asarray(zeta, float))
-    rows = limit_rows(dt, LimitPoint(w_l, w_r, t_w, z))
-    per_row = []
-    for r in rows:
-        e = np.broadcast_to(np.asarray(r.expression, float), z.shape) / r.scale
-        ok = (e >= r.lower / r.scale - _TOL) & (e <= r.upper / r.scale + _TOL)
-        per_row.append((r.name, ok))
-    allok = np.logical_and.reduce([ok for _, ok in per_row]) if per_row else np.ones(z.shape, bool)
-    return allok, per_row
-
-
-def zeta_range(dt, cfg: Config, speed_mps, ax_mps2, ay_mps2, prefer: float = 0.0):
-    """The zeta interval the drivetrain can command at one left turn with its limits.
-
-    Parameters
-    ----------
-    dt : Drivetrain
-        The drivetrain.
-    cfg : Config
-        Design case (vehicle).
-    speed_mps, ax_mps2 : float
-        v [m/s] and a_x [m/s^2] (they set F_trac).
-    ay_mps2 : float
-        Lateral acceleration of the left turn [m/s^2] (> 0; sets the wheel speeds).
-    prefer : float
-        zeta [-] whose contiguous feasible interval is returned (the nearest feasible one).
-
-    Returns
-    -------
-    tuple
-        ``(lo, hi, binding)``: the interval within the static ``zeta_bounds`` and the names of
-        the rows that cut it (empty when the static bounds stand); ``None`` if no zeta in the
-        static bounds satisfies every row.
-    """
-    w_l, w_r, t_w = _turn_point(cfg, speed_mps, ax_mps2, ay_mps2)
-    lo_s, hi_s = (float(b) for b in dt.zeta_bounds)
-    grid = np.linspace(lo_s, hi_s, _GRID) if hi_s > lo_s else np.array([lo_s])
-    ok, _ = _feasible(dt, w_l, w_r, t_w, grid)
-    if not ok.any():
-        return None
-    idx = np.flatnonzero(ok)
-    k = idx[np.argmin(np.abs(grid[idx] - prefer))]
-    a = k
-    while a > 0 and ok[a - 1]:
-        a -= 1
-    b = k
-    while b < grid.size - 1 and ok[b + 1]:
-        b += 1
-
-    def edge(inside, outside):
-        for _ in range(30):
-            mid = 0.5 * (inside + outside)
-            if _feasible(dt, w_l, w_r, t_w, mid)[0][0]:
-                inside = mid
-            else:
-                outside = mid
-        return inside
-
-    lo = grid[a] if a == 0 else edge(grid[a], grid[a - 1])
-    hi = grid[b] if b == grid.size - 1 else edge(grid[b], grid[b + 1])
-    binding = set()
-    for z_out in ([grid[a - 1]] if a > 0 else []) + ([grid[b + 1]] if b < grid.size - 1 else []):
-        _, per_row = _feasible(dt, w_l, w_r, t_w, z_out)
-        binding |= {name for name, rok in per_row if not rok[0]}
-    return float(lo), float(hi), sorted(binding)
 
 
 @dataclass(frozen=True)
@@ -233,14 +119,8 @@ class LimitedCornering:
     free_ay_mps2: float = math.nan
 
 
-def _solve(prob, bounds, v, ax, mu):
-    view = copy.copy(prob)
-    view.zeta_bounds = (float(bounds[0]), float(bounds[1]))
-    return view.solve(v, ax, mu, sensitivities=False)
-
-
 def max_ay_with_limits(cfg: Config, speed_mps: float, ax_mps2: float, mu: float):
-    """a_y* of the config's drivetrain with its point-dependent limits as zeta bounds.
+    """a_y* of the config's drivetrain with its actuator limits as rows of the cornering NLP.
 
     Parameters
     ----------
@@ -256,61 +136,34 @@ def max_ay_with_limits(cfg: Config, speed_mps: float, ax_mps2: float, mu: float)
     Returns
     -------
     LimitedCornering
-        See the module docstring for the method.
+        The NLP's status and reason (``limited`` where a limit row or the static zeta bound
+        binds, named in ``active_limits``), a_y* and zeta*; ``zeta_range`` the splits the
+        limits allow at a_y* (:func:`~mltd_opt.analysis.compare_limits.zeta_range`) and
+        ``free_ay_mps2`` the optimum without limit rows.
     """
     dt = drivetrains.from_config(cfg)
-    prob = cornering.problem_for(cfg)
-    r0 = prob.solve(speed_mps, ax_mps2, mu, sensitivities=False)
+    prob = cornering.problem_for(cfg, machine_limits=True)
+    r = prob.solve(speed_mps, ax_mps2, mu, sensitivities=False)
+    free = cornering.problem_for(cfg, machine_limits=False).solve(
+        speed_mps, ax_mps2, mu, sensitivities=False
+    )
+    a_free = float(free.ay_max_mps2) if Status(free.status).is_result else math.nan
     nan = math.nan
-    if not Status(r0.status).is_result:
-        return LimitedCornering(dt.kind, Status(r0.status), r0.reason, nan, nan)
-    a0, z0 = float(r0.ay_max_mps2), float(r0.zeta_opt)
-    static = ("zeta_bound",) if "zeta_bound" in r0.active else ()
-    rng = zeta_range(dt, cfg, speed_mps, ax_mps2, a0, prefer=z0)
-    if rng is not None and rng[0] - 1e-7 <= z0 <= rng[1] + 1e-7:
-        return LimitedCornering(dt.kind, Status(r0.status), r0.reason, a0, z0, rng[:2], static, a0)
-
-    def attempt(a):
-        rg = zeta_range(dt, cfg, speed_mps, ax_mps2, a, prefer=z0)
-        if rg is None:
-            return None
-        r = _solve(prob, rg[:2], speed_mps, ax_mps2, mu)
-        ok = Status(r.status).is_result and r.ay_max_mps2 >= a
-        return (a, r, rg) if ok else None
-
-    best = None
-    scan = np.linspace(a0 * 0.1, a0, _AY_SCAN + 1)[:-1]
-    hi = a0
-    for a in scan[::-1]:
-        best = attempt(float(a))
-        if best is not None:
-            break
-        hi = float(a)
-    if best is None:
-        why = "no torque split satisfies the actuator limits"
-        if rng is not None:
-            why += f" near a_y = {a0:.3g} m/s^2"
-        return LimitedCornering(dt.kind, Status.INFEASIBLE, why, nan, nan, free_ay_mps2=a0)
-    lo = best[0]
-    for _ in range(10):
-        mid = 0.5 * (lo + hi)
-        got = attempt(mid)
-        if got is None:
-            hi = mid
-        else:
-            best, lo = got, mid
-    a, r, rg = best
-    above = zeta_range(dt, cfg, speed_mps, ax_mps2, hi, prefer=z0)
-    names = tuple(rg[2]) or tuple(above[2] if above is not None else ()) or ("actuator",)
+    if not Status(r.status).is_result:
+        return LimitedCornering(dt.kind, Status(r.status), r.reason, nan, nan, free_ay_mps2=a_free)
+    ay, zeta = float(r.ay_max_mps2), float(r.zeta_opt)
+    names = set(prob.limit_names) | {"zeta_bound"}
+    active = tuple(n for n in r.active if n in names)
+    rng = zeta_range(dt, cfg, speed_mps, ax_mps2, ay, prefer=zeta)
     return LimitedCornering(
         dt.kind,
-        Status.LIMITED,
-        f"actuator limits bind: {', '.join(names)} (zeta in [{rg[0]:.4g}, {rg[1]:.4g}])",
-        float(a),
-        float(np.clip(r.zeta_opt, rg[0], rg[1])),
-        rg[:2],
-        names,
-        a0,
+        Status(r.status),
+        r.reason,
+        ay,
+        zeta,
+        rng[:2] if rng is not None else (nan, nan),
+        active,
+        a_free,
     )
 
 
@@ -327,7 +180,9 @@ class TurnEnergy:
     p_electric_w, p_wheels_w : float
         DC-bus input (every machine with its inverter) and delivered wheel power [W].
     losses_w : dict
-        ``machines``, ``transmission`` and the kind's own (``brake``, ``clutch_slip``) [W].
+        The energy module's loss terms from the machines' shaft to the wheels and in the
+        machines (:data:`~mltd_opt.analysis.energy_efficiency.LOSS_TERMS` but the path length
+        and the cornering resistance) [W]: electrical input = wheel power + their sum.
     machines : dict
         Machine name -> (torque [N m], speed [rad/s]).
     in_limits : bool
@@ -351,7 +206,7 @@ class TurnEnergy:
         return self.p_wheels_w / self.p_electric_w
 
 
-def cruise_on_turn(cfg: Config, speed_mps: float, ay_mps2: float, zeta_left: float, pack=None):
+def cruise_on_turn(cfg: Config, speed_mps: float, ay_mps2: float, zeta_left: float):
     """Straight, left and right cruise of the config's kind on one turn (same v and radius).
 
     Parameters
@@ -365,47 +220,39 @@ def cruise_on_turn(cfg: Config, speed_mps: float, ay_mps2: float, zeta_left: flo
     zeta_left : float
         zeta of the left turn [-] (the right turn uses -zeta_left); clipped to the kind's
         range on that turn.
-    pack : BatteryPack, optional
-        Default the config's.
 
     Returns
     -------
     dict
-        ``TURNS`` -> :class:`TurnEnergy`.
+        ``TURNS`` -> :class:`TurnEnergy`, from
+        :func:`~mltd_opt.analysis.energy_cruise.cruise_turns` (the energy module's chain).
     """
     dt = drivetrains.from_config(cfg)
-    pack = pack or battery_pack(cfg)
     rng = zeta_range(dt, cfg, speed_mps, 0.0, ay_mps2, prefer=zeta_left)
     z = float(np.clip(zeta_left, *rng[:2])) if rng is not None else 0.0
+    energies, ops = cruise_turns(cfg, speed_mps * MPS_TO_KMH, z, ay_mps2)
     out = {}
-    for turn, sign in zip(TURNS, (1.0, 0.0, -1.0), strict=True):
-        w_l, w_r, t_w = _turn_point(cfg, speed_mps, 0.0, sign * ay_mps2)
-        zeta = sign * z
-        op = dt.operating_point(w_l, w_r, t_w, zeta)
-        mech = {n: float(op.power(n)) for n in dt.machines}
-        elec = {
-            n: float(dt.electric_machines[n].electrical_power_w(op.torque[n], op.speed[n]))
-            for n in dt.machines
-        }
-        own = {k: float(v) for k, v in getattr(op, "losses", {}).items()}
-        p_w = float(op.power_wheels)
-        losses = {
-            "machines": sum(elec.values()) - sum(mech.values()),
-            "transmission": sum(mech.values()) - p_w - sum(own.values()),
-            **own,
-        }
-        ok, _ = _feasible(dt, w_l, w_r, t_w, zeta)
-        p_in = sum(elec.values())
-        res = discharge(pack, p_in, 1.0, 0.2, speed_mps)
+    for i, turn in enumerate(TURNS):
+        e = energies[turn]
+        w_l, w_r = float(ops.omega_wl[i, 0]), float(ops.omega_wr[i, 0])
+        t_w = float(ops.t_wl[i, 0] + ops.t_wr[i, 0])
+        ok, _ = feasible(dt, w_l, w_r, t_w, e.zeta)
         out[turn] = TurnEnergy(
             turn=turn,
-            zeta=zeta,
-            p_electric_w=p_in,
-            p_wheels_w=p_w,
-            losses_w=losses,
-            machines={n: (float(op.torque[n]), float(op.speed[n])) for n in dt.machines},
+            zeta=e.zeta,
+            p_electric_w=e.p_mg_w,
+            p_wheels_w=e.p_wheels_w,
+            losses_w={
+                k: v
+                for k, v in e.loss_breakdown_w.items()
+                if k not in ("path_length", "cornering_resistance")
+            },
+            machines={
+                n: (float(ops.machine_torque_nm[n][i, 0]), float(ops.machine_speed_radps[n][i, 0]))
+                for n in dt.machines
+            },
             in_limits=bool(ok[0]),
-            energy_wh_per_km=float(res.energy_consumption_wh_per_km),
+            energy_wh_per_km=e.energy_wh_per_km,
         )
     return out
 
@@ -493,14 +340,14 @@ class Architecture:
         }
 
 
-def _architecture(cfg, kind, v, ax, mu, ay_turn, pack) -> Architecture:
+def _architecture(cfg, kind, v, ax, mu, ay_turn) -> Architecture:
     c = kind_config(cfg, kind)
     dt = drivetrains.from_config(c)
     lc = max_ay_with_limits(c, v, ax, mu)
     lc0 = lc if ax == 0.0 else max_ay_with_limits(c, v, 0.0, mu)
     notes, energy = [], {}
     z = lc0.zeta_opt if Status(lc0.status).is_result else 0.0
-    energy = cruise_on_turn(c, v, ay_turn, z, pack)
+    energy = cruise_on_turn(c, v, ay_turn, z)
     notes += [f"{t} cruise outside the actuator limits" for t in TURNS if not energy[t].in_limits]
     perf = driving_performance(c, motor=straight_drive_motor(dt))
     t_r, p_r = dt.actuator_rating
@@ -563,8 +410,7 @@ def compare(
             f"{cfg.vehicle.wheelbase_m:g} m"
         )
     ay_turn = v * v / radius_m
-    pack = battery_pack(cfg)
-    archs = [_architecture(cfg, k, v, ax_mps2, mu, ay_turn, pack) for k in kinds]
+    archs = [_architecture(cfg, k, v, ax_mps2, mu, ay_turn) for k in kinds]
     open_ay = next(
         (a.cornering.ay_max_mps2 for a in archs if a.kind == "open_differential"), math.nan
     )

@@ -34,7 +34,15 @@ equal. The paper's turning values at 20 km/h (0.560, 0.539) are close to ``eta_s
 read literally puts the path-length power in its numerator and stays near the straight value.
 
 For a drivetrain without a DM (the open differential) the DM's powers are NaN (``null`` in
-JSON) and count as zero in the sums.
+JSON) and count as zero in the sums. Every drivetrain kind runs through the same chain:
+``P_mg`` is the sum of every machine's DC-bus power (twin motors: ``m_left`` and ``m_right``,
+each at its own torque and speed with its own inverter, its own no-load and fixed loss;
+``loss_breakdown_w["m"]`` is their sum and ``machine_loss_w`` has each), and brake and clutch
+vectoring dissipate ``brake`` and ``clutch_slip`` (separate terms). ``path_length`` is
+negative where the front wheels deliver less than ``F_trac v`` (the model's F_trac does not
+depend on the split): with the drive on the slower inner wheel (clutch vectoring with an outer
+wheel that outruns its drums), or on a wide fast turn whose body slip puts the front axle on
+a radius below G's.
 
 The code is split by topic: :mod:`~mltd_opt.analysis.energy_efficiency` (eq 49 and the
 turning penalty), :mod:`~mltd_opt.analysis.energy_cruise` (eqs 50-53, Fig 25) and
@@ -49,6 +57,7 @@ from mltd_opt.analysis.energy_cruise import (
     EnergyVsSpeed,
     battery_pack,
     cruise_energy,
+    cruise_turns,
     energy_vs_speed,
     turning_minimum_speed,
 )
@@ -69,6 +78,7 @@ __all__ = [
     "system_efficiency",
     "CruiseEnergy",
     "cruise_energy",
+    "cruise_turns",
     "EnergyVsSpeed",
     "energy_vs_speed",
     "turning_minimum_speed",

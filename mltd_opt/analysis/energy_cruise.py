@@ -31,6 +31,7 @@ __all__ = [
     "battery_pack",
     "CruiseEnergy",
     "cruise_energy",
+    "cruise_turns",
     "EnergyVsSpeed",
     "energy_vs_speed",
     "turning_minimum_speed",
@@ -318,11 +319,60 @@ def cruise_energy(
     v = check_speed(speed_kmh)
     i = turn_index(turn)
     cut = check_cut(rolling_cut_pct)
-    c = _with_rolling_cut(cfg, cut)
-    ops = operating_points(c, np.array([v]), mu, zeta_opt=zeta_opt, ay_mps2=ay_mps2)
-    eff = system_efficiency(c, ops)
-    machines = drivetrains.from_config(c).electric_machines
+    c, ops, eff, machines = _cruise_points(cfg, v, mu, cut, zeta_opt, ay_mps2)
     return _cruise_at(c, ops, eff, i, 0, battery_pack(c), machines, soc_start, soc_end, cut)
+
+
+def _cruise_points(cfg, v_kmh, mu, cut, zeta_opt, ay_mps2):
+    """Config with the cut, operating points, efficiency and machines of one cruise speed."""
+    c = _with_rolling_cut(cfg, cut)
+    ops = operating_points(c, np.array([v_kmh]), mu, zeta_opt=zeta_opt, ay_mps2=ay_mps2)
+    return c, ops, system_efficiency(c, ops), drivetrains.from_config(c).electric_machines
+
+
+def cruise_turns(
+    cfg: Config,
+    speed_kmh: float,
+    zeta_opt: float,
+    ay_mps2: float,
+    soc_start: float = 1.0,
+    soc_end: float = 0.2,
+) -> tuple[dict, OperatingPoints]:
+    """Left, straight and right cruise on one given turn with one given split (eqs 49-53).
+
+    The three rows of :func:`cruise_energy` from one operating-point evaluation (no
+    cornering problem is solved: the turn and the split are given), e.g. to compare
+    drivetrains on the same turn (:func:`mltd_opt.analysis.compare.cruise_on_turn`).
+
+    Parameters
+    ----------
+    cfg : Config
+        Design case (any drivetrain kind).
+    speed_kmh : float
+        Cruise speed [km/h], in [5, 200].
+    zeta_opt : float
+        zeta of the left turn [-] (the right turn uses its mirror, straight 0); may be < 0
+        (clutch vectoring toward the inner wheel).
+    ay_mps2 : float
+        a_y of the turn [m/s^2] (radius v^2/a_y).
+    soc_start, soc_end : float
+        SOC window of the run [-].
+
+    Returns
+    -------
+    energies : dict
+        ``TURNS`` -> :class:`CruiseEnergy`.
+    ops : OperatingPoints
+        The operating points behind them (one speed).
+    """
+    v = check_speed(speed_kmh)
+    c, ops, eff, machines = _cruise_points(cfg, v, 1.1, 0.0, zeta_opt, ay_mps2)
+    pack = battery_pack(c)
+    energies = {
+        turn: _cruise_at(c, ops, eff, i, 0, pack, machines, soc_start, soc_end, 0.0)
+        for i, turn in enumerate(TURNS)
+    }
+    return energies, ops
 
 
 @dataclass(frozen=True)

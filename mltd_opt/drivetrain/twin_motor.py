@@ -10,16 +10,24 @@ Each motor is M scaled ADVISOR-style (:meth:`mltd_opt.machines.ElectricMachine.s
 loss model's losses (copper, iron, mechanical) and the power x kT kw. The default kT = 0.5,
 kw = 1 gives two 140 N m / 40 kW motors, half M's rating each (the issue's reference: the
 Honda SH-AWD rear axle's two 27 kW motors); together they have M's envelope through the same
-r_m, and at the same speed their no-load losses add up to M's. Each carries its own inverter
-(M's constant efficiency, or its inverter loss model scaled with it), so each has its own
-inverter loss; the DC bus sums both.
+r_m, and at the same speed their motors' no-load losses add up to M's. Each carries its own
+inverter (M's constant efficiency, or its inverter loss model scaled with it), so each has its
+own inverter loss at its own operating point; the DC bus sums both. The inverter's fixed
+(load- and speed-independent) loss of the measured Leaf inverter model (27.8 W,
+:mod:`mltd_opt.machines.leaf_tables`: gate drives, control, DC link) does not shrink with the
+rating, so by default each of the two inverters pays M's full fixed loss
+(``inverter_fixed_loss_scale = 1``); 0.5 is the ADVISOR-scaled value (the two add up to
+M's). With the constant-efficiency inverter (``traction_motor.model = "leaf_motorcad"``) there
+is no fixed term and the field has no effect.
 
 Config (``[drivetrain]`` with ``kind = "twin_motor"``): ``motor_ratio``, ``efficiency``
-(default the paper's 7.94 and 0.97), ``motor_torque_scale`` (0.5), ``motor_speed_scale`` (1).
+(default the paper's 7.94 and 0.97), ``motor_torque_scale`` (0.5), ``motor_speed_scale`` (1),
+``inverter_fixed_loss_scale`` (1).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any, ClassVar
@@ -51,7 +59,17 @@ class TwinMotorSection(ReductionSection):
     motor_speed_scale: float = schema.number(
         "-", 0.1, 3.0, "speed scale kw of each motor relative to M", default=1.0
     )
+    inverter_fixed_loss_scale: float = schema.number(
+        "-",
+        0.0,
+        2.0,
+        "each motor's inverter fixed loss relative to M's inverter's (0.5: ADVISOR-scaled)",
+        default=1.0,
+    )
     kind: str = KIND
+
+
+_FIXED = (0, 0)  # the exponents of a loss model's fixed (load- and speed-independent) term
 
 
 @dataclass(frozen=True)
@@ -73,9 +91,23 @@ class TwinMotor(SectionDrivetrain):
 
     @cached_property
     def electric_machines(self) -> dict[str, ElectricMachine]:
-        """The machine models ``{"m_left": ML, "m_right": MR}``, M scaled by (kT, kw)."""
+        """The machine models ``{"m_left": ML, "m_right": MR}``, M scaled by (kT, kw).
+
+        Each inverter's fixed loss is ``inverter_fixed_loss_scale`` times M's inverter's (not
+        scaled by kT kw, see the module docstring).
+        """
         p = self.params
         one = traction_motor(self.traction).scaled(p.motor_torque_scale, p.motor_speed_scale)
+        inv = one.inverter_loss_model
+        if inv is not None and _FIXED in inv.exponents:
+            k = p.inverter_fixed_loss_scale / (p.motor_torque_scale * p.motor_speed_scale)
+            coeffs = [
+                c * k if e == _FIXED else c
+                for c, e in zip(inv.coefficients_w, inv.exponents, strict=True)
+            ]
+            one = dataclasses.replace(
+                one, inverter_loss_model=dataclasses.replace(inv, coefficients_w=coeffs)
+            )
         return {"m_left": one, "m_right": one}
 
     def _operating_point(self, omega_wl, omega_wr, t_m0, zeta) -> DrivetrainOperatingPoint:
