@@ -21,6 +21,7 @@ from derivations.drivetrains import clutch_tvd as dct
 from derivations.drivetrains import twin_motor as dtm
 from mltd_opt import drivetrain as drivetrains
 from mltd_opt.analysis import compare as C
+from mltd_opt.analysis import compare_limits as CL
 from mltd_opt.analysis import cornering
 from mltd_opt.analysis.conditions import Conditions, wheel_speeds
 from mltd_opt.cli import main
@@ -113,8 +114,8 @@ def test_brake_range_is_limited_by_its_torque(paper_cfg):
     cfg = cfg.replace(drivetrain__brake_torque_max_nm=100.0)
     dt = drivetrains.from_config(cfg)
     v, ay = 100 * KMH_TO_MPS, 5.0
-    _, _, t_w = C._turn_point(cfg, v, 0.0, ay)
-    lo, hi, binding = C.zeta_range(dt, cfg, v, 0.0, ay)
+    _, _, t_w = CL.turn_point(cfg, v, 0.0, ay)
+    lo, hi, binding = CL.zeta_range(dt, cfg, v, 0.0, ay)
     assert hi == pytest.approx(100.0 / t_w, rel=1e-6)  # |zeta| <= T_b,max / T_w
     assert lo == pytest.approx(-100.0 / t_w, rel=1e-6)
     assert set(binding) == {"brake_torque_left", "brake_torque_right"}
@@ -130,13 +131,13 @@ def test_clutch_cannot_vector_to_an_outer_wheel_that_outruns_its_drums(cfgs):
     dt = drivetrains.from_config(cfg)
     v, ay = 60 * KMH_TO_MPS, 10.0  # R = 27.8 m
     assert _outer_ratio(cfg, v, ay) > 1.0 + dt.s  # the geometry: the outer wheel outruns
-    lo, hi, binding = C.zeta_range(dt, cfg, v, 0.0, ay)
+    lo, hi, binding = CL.zeta_range(dt, cfg, v, 0.0, ay)
     assert hi == pytest.approx(-1.0) and lo == pytest.approx(-1.0)
     assert "clutch_slip_right" in binding
     # on a wide turn the outer wheel is slower than the drums: it can be driven
     v2, ay2 = 120 * KMH_TO_MPS, 8.0  # R = 139 m
     assert _outer_ratio(cfg, v2, ay2) < 1.0 + dt.s
-    assert C.zeta_range(dt, cfg, v2, 0.0, ay2)[1] > 0.5
+    assert CL.zeta_range(dt, cfg, v2, 0.0, ay2)[1] > 0.5
 
 
 def test_clutch_never_transmits_torque_against_its_slip(cfgs):
@@ -144,8 +145,8 @@ def test_clutch_never_transmits_torque_against_its_slip(cfgs):
     dt = drivetrains.from_config(cfg)
     for v_kmh, ay in ((40, 8.0), (60, 10.0), (100, 9.0), (140, 6.0)):
         v = v_kmh * KMH_TO_MPS
-        rng = C.zeta_range(dt, cfg, v, 0.0, ay)
-        w_l, w_r, t_w = C._turn_point(cfg, v, 0.0, ay)
+        rng = CL.zeta_range(dt, cfg, v, 0.0, ay)
+        w_l, w_r, t_w = CL.turn_point(cfg, v, 0.0, ay)
         for zeta in np.linspace(rng[0], rng[1], 21):
             c = dt.clutch_state(w_l, w_r, t_w, zeta)
             assert c["t_cl"] * c["slip_l"] >= -1e-9
@@ -175,24 +176,27 @@ def test_twin_motors_reach_the_mltd_where_not_power_limited(cfgs):
 
 @pytest.mark.parametrize("kind", C.ARCHITECTURES)
 def test_energy_balance_closes(cfgs, kind):
-    """Electrical input = wheel power + machine losses + gear losses + own losses, the gear
-    losses being (1 - eta_t) of the shaft power for a constant efficiency and the pinion,
-    planetary and balance-shaft terms of the MLTD's mesh model."""
+    """Electrical input = wheel power + machine losses + gear losses + own losses, the machine
+    losses from each machine's loss model at its own point, the gear losses being (1 - eta_t)
+    of the shaft power for a constant efficiency and the pinion, planetary and balance-shaft
+    terms of the MLTD's mesh model, the own losses the brake's and the clutches'."""
     cfg = cfgs[kind]
     dt = drivetrains.from_config(cfg)
     v = 70 * KMH_TO_MPS
     e = C.cruise_on_turn(cfg, v, 6.0, 0.3)
     for t in e.values():
+        assert set(t.machines) == set(dt.machines)
         mach = sum(
             float(dt.electric_machines[n].loss_w(tq, w)) for n, (tq, w) in t.machines.items()
         )
+        assert t.losses_w["m"] + t.losses_w["dm"] == pytest.approx(mach, rel=1e-12)
         shaft = sum(tq * w for tq, w in t.machines.values())
-        own = sum(val for k, val in t.losses_w.items() if k not in ("machines", "transmission"))
-        if "pinion" in t.losses_w:  # the MLTD's mesh model: gear losses where they arise
-            rhs = t.p_wheels_w + mach + own
+        own = t.losses_w["brake"] + t.losses_w["clutch_slip"]
+        if kind == "mltd":  # the MLTD's mesh model: gear losses where they arise
+            gear = t.losses_w["pinion"] + t.losses_w["planetary"] + t.losses_w["balance_shaft"]
         else:  # a constant transmission efficiency on the machines' shaft power
-            rhs = t.p_wheels_w + mach + (1.0 - dt.eta_t) * shaft + own
-        assert t.p_electric_w == pytest.approx(rhs, rel=1e-9)
+            gear = (1.0 - dt.eta_t) * shaft
+        assert t.p_electric_w == pytest.approx(t.p_wheels_w + mach + gear + own, rel=1e-9)
         assert t.p_electric_w > t.p_wheels_w > 0
 
 
