@@ -167,3 +167,25 @@ def test_compare_statuses_name_the_binding_rows(paper_cfg):
         assert str(res[kind].status) == "ok", (kind, res[kind].cornering.active_limits)
     hi = C.max_ay_with_limits(C.kind_config(paper_cfg, "mltd"), 120 * KMH_TO_MPS, 0.0, 1.1)
     assert str(hi.status) == "limited" and "dm_power" in hi.active_limits
+
+
+def test_compare_reads_each_kinds_fields_and_accepts_any_kind(capsys):
+    """Regression: ``compare --set drivetrain.brake_torque_max_nm=100`` was silently ignored
+    (the MLTD's config dropped the other kinds' fields) and ``compare --set
+    drivetrain.kind=open_differential`` failed (no MLTD fields left). Each kind now reads
+    its own fields, and the kind set on the command line changes nothing."""
+    argv = ["compare", "--speed-kmh", "60", "--mu", "1.1", "--json"]
+
+    def rows(*sets):
+        assert main([*argv, *(x for s in sets for x in ("--set", s))]) == 0
+        return {a["kind"]: a for a in json.loads(capsys.readouterr().out)["architectures"]}
+
+    base = rows()
+    brake = rows("drivetrain.brake_torque_max_nm=100")
+    assert brake["brake_tv"]["actuator_rated_torque_nm"] == 100.0
+    assert base["brake_tv"]["actuator_rated_torque_nm"] == 1800.0
+    for kind in OTHER_KINDS:
+        other = rows(f"drivetrain.kind={kind}")
+        assert {k: a["ay_max_mps2"] for k, a in other.items()} == {
+            k: a["ay_max_mps2"] for k, a in base.items()
+        }

@@ -1,9 +1,10 @@
 """Five front-axle architectures on one vehicle: a_y*, energy at one turn, performance, size.
 
 Every kind of :data:`ARCHITECTURES` is the same vehicle, tyre, battery and motor M with only
-``[drivetrain] kind`` changed (:func:`kind_config`; the other kinds' fields of the config's
-``[drivetrain]`` table are kept, so ``--set drivetrain.brake_torque_max_nm=...`` reaches
-brake_tv). Per kind and condition:
+``[drivetrain] kind`` changed: :func:`compare` takes one config per kind (the CLI loads the
+command line's ``--config`` and ``--set`` once per kind with ``drivetrain.kind`` set, so
+``--set drivetrain.brake_torque_max_nm=...`` reaches brake_tv), else :func:`kind_config` of
+the given config (the other kinds with their fields' defaults). Per kind and condition:
 
 * **a_y* with the actuator limits** (:func:`max_ay_with_limits`): the cornering NLP with the
   drivetrain's limit rows (``cornering.problem_for(cfg, machine_limits=True)``: each kind's
@@ -340,8 +341,7 @@ class Architecture:
         }
 
 
-def _architecture(cfg, kind, v, ax, mu, ay_turn) -> Architecture:
-    c = kind_config(cfg, kind)
+def _architecture(c, kind, v, ax, mu, ay_turn) -> Architecture:
     dt = drivetrains.from_config(c)
     lc = max_ay_with_limits(c, v, ax, mu)
     lc0 = lc if ax == 0.0 else max_ay_with_limits(c, v, 0.0, mu)
@@ -373,6 +373,7 @@ def compare(
     ax_mps2: float = 0.0,
     radius_m: float | None = None,
     kinds=ARCHITECTURES,
+    configs: dict | None = None,
 ) -> dict:
     """Every kind on the same vehicle and condition (the ``mltd-opt compare`` result).
 
@@ -391,6 +392,10 @@ def compare(
         mu).
     kinds : sequence of str
         Kinds compared (default :data:`ARCHITECTURES`).
+    configs : dict, optional
+        Kind -> its config (e.g. from a file whose ``[drivetrain]`` table holds several kinds'
+        fields, each loaded with its ``kind``); default :func:`kind_config` of ``cfg``, which
+        gives every other kind its fields' defaults.
 
     Returns
     -------
@@ -399,8 +404,9 @@ def compare(
         (the worst) and ``open_ay_mps2``.
     """
     v = speed_kmh * KMH_TO_MPS
+    configs = {k: (configs or {}).get(k) or kind_config(cfg, k) for k in {*kinds, "mltd"}}
     if radius_m is None:
-        ref = max_ay_with_limits(kind_config(cfg, "mltd"), v, 0.0, mu)
+        ref = max_ay_with_limits(configs["mltd"], v, 0.0, mu)
         if not Status(ref.status).is_result:
             raise ValueError(f"the MLTD's R* is undefined at {speed_kmh:g} km/h: {ref.reason}")
         radius_m = v * v / ref.ay_max_mps2
@@ -410,7 +416,7 @@ def compare(
             f"{cfg.vehicle.wheelbase_m:g} m"
         )
     ay_turn = v * v / radius_m
-    archs = [_architecture(cfg, k, v, ax_mps2, mu, ay_turn) for k in kinds]
+    archs = [_architecture(configs[k], k, v, ax_mps2, mu, ay_turn) for k in kinds]
     open_ay = next(
         (a.cornering.ay_max_mps2 for a in archs if a.kind == "open_differential"), math.nan
     )

@@ -165,13 +165,9 @@ def max_ay_by_zeta_ranges(cfg: Config, speed_mps: float, ax_mps2: float, mu: flo
     Parameters
     ----------
     cfg : Config
-        Design case (its drivetrain kind is the one solved).
-    speed_mps : float
-        v [m/s].
-    ax_mps2 : float
-        a_x [m/s^2].
-    mu : float
-        Peak adhesion [-].
+        Design case, with the drivetrain to solve.
+    speed_mps, ax_mps2, mu : float
+        The condition: v [m/s], a_x [m/s^2] and the peak adhesion [-].
 
     Returns
     -------

@@ -4,7 +4,10 @@ The open differential, brake vectoring, clutch vectoring (Twinster type), twin m
 MLTD: a_y* with each one's actuator limits, E_c of straight, left and right cruise on one turn
 (the MLTD's R* at the speed, or --radius-m), the vectoring actuator's rating, top speed and
 gradeability (:mod:`mltd_opt.analysis.compare`). Fields of the non-MLTD kinds are set in
-``[drivetrain]`` (``--set drivetrain.brake_torque_max_nm=1500``).
+``[drivetrain]`` (``--set drivetrain.brake_torque_max_nm=1500``): each kind's config is the
+command line's (``--config``, ``--set``) with ``drivetrain.kind`` set to that kind, so every
+kind reads its own fields, and ``--set drivetrain.kind=K`` changes nothing (every kind is
+compared; the MLTD's fields come from the file or the paper case).
 """
 
 from __future__ import annotations
@@ -13,11 +16,30 @@ from mltd_opt.cli.common import (
     check_speeds_kmh,
     command,
     finish,
-    load_cfg,
     print_json,
 )
+from mltd_opt.config import load_config
 
-__all__ = ["register", "run", "result_dict"]
+__all__ = ["register", "run", "result_dict", "kind_configs"]
+
+
+def kind_configs(ns, kinds) -> dict:
+    """One config per kind: the command line's with ``drivetrain.kind`` set to the kind.
+
+    Parameters
+    ----------
+    ns : argparse.Namespace
+        ``config`` and ``set`` of the command line.
+    kinds : sequence of str
+        The kinds.
+
+    Returns
+    -------
+    dict
+        Kind -> Config (each reads its own fields of the ``[drivetrain]`` table).
+    """
+    sets = list(ns.set or [])
+    return {k: load_config(ns.config, [*sets, f"drivetrain.kind={k}"]) for k in kinds}
 
 
 def result_dict(res: dict) -> dict:
@@ -55,13 +77,14 @@ def run(ns) -> int:
     int
         0 when every kind has a result, 1 when one is infeasible or failed.
     """
-    from mltd_opt.analysis.compare import compare
+    from mltd_opt.analysis.compare import ARCHITECTURES, compare
 
-    cfg = load_cfg(ns)
+    configs = kind_configs(ns, ARCHITECTURES)
+    cfg = configs["mltd"]
     check_speeds_kmh(ns.speed_kmh, "--speed-kmh", cfg)
     if not 0.05 <= ns.mu <= 2.0:
         raise ValueError(f"--mu = {ns.mu!r} out of range; valid range [0.05, 2]")
-    d = result_dict(compare(cfg, ns.speed_kmh, ns.mu, ns.ax, ns.radius_m))
+    d = result_dict(compare(cfg, ns.speed_kmh, ns.mu, ns.ax, ns.radius_m, configs=configs))
     if ns.json:
         print_json(d)
     else:
