@@ -80,10 +80,11 @@ def section_compare(cfg: Config, out: Path, quick: bool) -> Section:
     text = (
         "Every kind is the paper's car with only the drivetrain changed; a_y* carries each "
         "kind's actuator limits (motor envelopes, brake torque, clutch capacity and slip "
-        "direction) as per-condition zeta bounds; E_c is straight, left and right cruise on the "
-        "same turn (the MLTD's R* at that speed) with each kind's own zeta*. Metric: a_y* gained "
-        "over the open differential and the Wh/km spent for it (mean of the left and right "
-        "turns minus the open differential's on the same turn).\n\n" + "\n".join(words)
+        "direction, the DM's envelope) as rows of the cornering NLP; E_c is straight, left "
+        "and right cruise on the same turn (the MLTD's R* at that speed) with each kind's own "
+        "zeta*. Metric: a_y* gained over the open differential and the Wh/km spent for it "
+        "(mean of the left and right turns minus the open differential's on the same turn).\n\n"
+        + "\n".join(words)
     )
     stats = {"conditions": len(CONDITIONS), "speeds": int(sweep["speed_kmh"].size)}
     return Section("Architectures: is the MLTD worth it?", rows, figs, text, stats, kind="study")
