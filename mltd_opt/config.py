@@ -39,6 +39,7 @@ The drivetrain
     kind = "twin_motor"
     motor_torque_scale = 0.5     # each motor is M scaled ADVISOR-style by (kT, kw)
     motor_speed_scale = 1.0
+    inverter_fixed_loss_scale = 1.0  # each inverter's fixed loss relative to M's inverter's
 
 The mapping of the earlier layout, which still loads (and is what the paper case, DOE paths and
 :func:`config_to_dict` use): ``[gear_train] F`` is ``[drivetrain] F`` and

@@ -84,7 +84,12 @@ def test_kind_loads_with_defaults_and_set(kind):
 
 @pytest.mark.parametrize(
     "field,value",
-    [("brake_torque_max_nm", -1.0), ("drum_overdrive", 0.5), ("motor_torque_scale", 0.0)],
+    [
+        ("brake_torque_max_nm", -1.0),
+        ("drum_overdrive", 0.5),
+        ("motor_torque_scale", 0.0),
+        ("inverter_fixed_loss_scale", -1.0),
+    ],
 )
 def test_bad_field_is_one_line_error_naming_it(field, value):
     kind = {"brake_torque_max_nm": "brake_tv", "drum_overdrive": "clutch_tvd"}.get(
