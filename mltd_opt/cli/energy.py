@@ -2,8 +2,12 @@
 
 JSON contract: ``status`` (ok / limited / infeasible / failed) and ``reason``, ``zeta`` (the zeta
 applied), ``active_limits`` (machine limits binding, empty when none) and ``loss_breakdown_w``
-(non-negative powers [W] carrying ``p_mg_w`` down to ``p_cg_w`` = F_trac v: path_length,
-cornering_resistance, pinion, planetary, balance_shaft, transmission, m, dm).
+(powers [W] carrying ``p_mg_w`` down to ``p_cg_w`` = F_trac v: path_length,
+cornering_resistance, pinion, planetary, balance_shaft, transmission, brake, clutch_slip, m,
+dm; each >= 0 but path_length, which is negative where the front wheels deliver less than
+F_trac v, see :mod:`mltd_opt.analysis.energy`), and ``machine_loss_w`` (each machine's motor
+and inverter loss [W]: ``m``, ``dm``, or the twin motors' ``m_left`` and ``m_right``). Every
+drivetrain kind works (``--set drivetrain.kind=K``).
 """
 
 from __future__ import annotations
