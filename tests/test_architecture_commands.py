@@ -189,3 +189,25 @@ def test_compare_reads_each_kinds_fields_and_accepts_any_kind(capsys):
         assert {k: a["ay_max_mps2"] for k, a in other.items()} == {
             k: a["ay_max_mps2"] for k, a in base.items()
         }
+
+
+@pytest.mark.parametrize("kind", OTHER_KINDS)
+def test_turning_penalty_terms_close_for_every_kind(cfgs, kind):
+    """The turning penalty's terms add up to the input change for each kind; the brake's
+    and the clutches' dissipation are loss terms of their own: the brake idle straight and
+    working in the turns, the clutches slipping by s in straight driving (loss s P_w), zero
+    for the kinds without them."""
+    e = en.energy_vs_speed(cfgs[kind], [40.0, 100.0])
+    tp = e.efficiency.turning_penalty()
+    np.testing.assert_allclose(tp.total_w, tp.delta_input_w, rtol=1e-12, atol=1e-9)
+    b = e.efficiency.loss_breakdown_w()
+    i_s = TURNS.index("straight")
+    if kind == "clutch_tvd":
+        s = drivetrains.from_config(cfgs[kind]).s
+        np.testing.assert_allclose(b["clutch_slip"][i_s], s * e.efficiency.p_wheels_w[i_s])
+    else:
+        assert np.all(b["clutch_slip"] == 0)
+    if kind == "brake_tv":
+        assert np.all(b["brake"][i_s] == 0) and np.all(b["brake"][[0, 2]] > 0)
+    else:
+        assert np.all(b["brake"] == 0)
