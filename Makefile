@@ -18,7 +18,7 @@ venv: $(STAMP)
 
 ## make test: lint, stale-generated-code check, the test suite (incl. notebooks, a quick reproduce)
 test: $(STAMP)
-	$(PY) -m ruff check mltd_opt derivations tests benchmarks
+	$(PY) -m ruff check mltd_opt derivations tests benchmarks notebooks
 	$(PY) -m derivations --check
 	$(PY) -m pytest -q
 
@@ -38,12 +38,12 @@ bench: $(STAMP)
 	$(PY) -m benchmarks
 
 lint: $(STAMP)
-	$(PY) -m ruff check mltd_opt derivations tests benchmarks
-	$(PY) -m ruff format --check mltd_opt derivations tests benchmarks
+	$(PY) -m ruff check mltd_opt derivations tests benchmarks notebooks
+	$(PY) -m ruff format --check mltd_opt derivations tests benchmarks notebooks
 
 format: $(STAMP)
-	$(PY) -m ruff format mltd_opt derivations tests benchmarks
-	$(PY) -m ruff check --fix mltd_opt derivations tests benchmarks
+	$(PY) -m ruff format mltd_opt derivations tests benchmarks notebooks
+	$(PY) -m ruff check --fix mltd_opt derivations tests benchmarks notebooks
 
 clean:
 	rm -rf $(VENV) results .pytest_cache

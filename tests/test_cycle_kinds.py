@@ -1,13 +1,14 @@
 """Drive cycles with every drivetrain kind (twin motors), and the policies against other methods.
 
 Facts checked: twin motors at zeta = 0 on a straight cycle use exactly the energy of one motor
-of twice their rating (the ADVISOR scaling law loss'(T, w) = kT kw loss(T/kT, w/kw) makes two
-half motors at one speed, each with half the torque, lose what M loses; the open differential
-carries M through the same r_m and eta_t); the energy balance closes for twin motors on UDDS and
-a real drive; each twin motor stays in its own envelope when regenerating; the batched policy
-search agrees with scipy's bounded Brent per sample; the fast cornering solver's "beyond the
-grip at every split" agrees with the batched 1-D search except where the search's split lifts
-a wheel (a row the cornering NLP has and the grip margin has not).
+of twice their rating when their inverters' fixed losses are scaled too (the ADVISOR scaling law
+loss'(T, w) = kT kw loss(T/kT, w/kw) makes two half motors at one speed, each with half the
+torque, lose what M loses; the open differential carries M through the same r_m and eta_t); by
+default each inverter pays M's 27.8 W in full, one fixed loss more; the energy balance closes for
+twin motors on UDDS and a real drive; each twin motor stays in its own envelope when
+regenerating; the batched policy search agrees with scipy's bounded Brent per sample; the fast
+cornering solver's "beyond the grip at every split" agrees with the batched 1-D search except
+where the search's split lifts a wheel (a row the cornering NLP has and the grip margin has not).
 """
 
 from __future__ import annotations
@@ -47,11 +48,16 @@ def test_every_kind_is_simulated():
         assert cycle_sim.simulates(from_config(cfg.replace(drivetrain__kind=kind))), kind
 
 
+FIXED_W = 27.814691693135746  # the Leaf inverter model's fixed loss (machines.leaf_tables)
+
+
 @pytest.mark.parametrize("name", ["udds", "hwfet"])
 def test_twin_motors_at_zero_split_equal_one_motor_of_twice_the_rating(twin_cfg, name):
-    """Straight flat cycle: twin motors (kT = 0.5 each) at zeta = 0 = M through the same gear."""
+    """Straight flat cycle: twin motors (kT = 0.5 each) at zeta = 0 = M through the same gear,
+    when their inverters' fixed losses are scaled too (``inverter_fixed_loss_scale = 0.5``)."""
     c = cycles.load(name)
-    twin = cycle_sim.simulate(twin_cfg, c, "zero")
+    half = twin_cfg.replace(drivetrain__inverter_fixed_loss_scale=0.5)
+    twin = cycle_sim.simulate(half, c, "zero")
     one = cycle_sim.simulate(twin_cfg.replace(drivetrain__kind="open_differential"), c, "zero")
     dt_twin = from_config(twin_cfg)
     dt_one = from_config(twin_cfg.replace(drivetrain__kind="open_differential"))
@@ -61,6 +67,23 @@ def test_twin_motors_at_zero_split_equal_one_motor_of_twice_the_rating(twin_cfg,
     tr = twin.trace
     np.testing.assert_allclose(tr["t_m_left_nm"] + tr["t_m_right_nm"], one.trace["t_m_nm"])
     np.testing.assert_allclose(tr["loss_m_left_w"] + tr["loss_m_right_w"], one.trace["loss_m_w"])
+
+
+def test_twin_motors_default_pay_each_inverter_fixed_loss_in_full(twin_cfg):
+    """Default (each inverter pays M's full fixed loss): against the scaled case, both motors
+    together lose exactly one more fixed loss (27.8 W) on every sample where they are enabled,
+    nothing more (regression: the cycle test assumed the fixed loss scales with the rating)."""
+    c = cycles.load("udds")
+    full = cycle_sim.simulate(twin_cfg, c, "zero").trace
+    half = cycle_sim.simulate(
+        twin_cfg.replace(drivetrain__inverter_fixed_loss_scale=0.5), c, "zero"
+    ).trace
+    extra = (full["loss_m_left_w"] + full["loss_m_right_w"]) - (
+        half["loss_m_left_w"] + half["loss_m_right_w"]
+    )
+    on = extra > 1e-9
+    assert on.mean() > 0.5
+    np.testing.assert_allclose(extra[on], FIXED_W, rtol=1e-9)
 
 
 @pytest.mark.parametrize("name", ["udds", "nds-8"])

@@ -15,11 +15,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mltd_opt.analysis.conditions import TURNS, Conditions
-from mltd_opt.drivetrain import DrivetrainOperatingPoint
+from mltd_opt.drivetrain import DrivetrainOperatingPoint, traction_machine_names
 from mltd_opt.machines import ElectricMachine
 from mltd_opt.units import RPM_TO_RADPS
 
-__all__ = ["OperatingPoints", "machine_array", "machine_powers", "traction_machine_names"]
+__all__ = ["OperatingPoints", "machine_array", "machine_powers"]
 
 RPM = RPM_TO_RADPS
 
@@ -46,22 +46,6 @@ def machine_array(op: DrivetrainOperatingPoint, name: str, what: str) -> np.ndar
     if name not in table:
         return np.full_like(ref, np.nan)
     return np.broadcast_to(np.asarray(table[name], float), ref.shape).copy()
-
-
-def traction_machine_names(machines) -> tuple:
-    """The machines that drive the wheels: every one but the distributing motor ``dm``.
-
-    Parameters
-    ----------
-    machines : iterable of str
-        A drivetrain's machine names.
-
-    Returns
-    -------
-    tuple of str
-        ``("m",)`` for one traction motor, ``("m_left", "m_right")`` for twin motors.
-    """
-    return tuple(n for n in machines if n != "dm")
 
 
 def machine_powers(machines: dict, torque_nm: dict, omega_radps: dict) -> tuple[dict, dict]:

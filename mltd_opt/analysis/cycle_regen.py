@@ -2,7 +2,7 @@
 
 * **Traction motors.** The machines that drive the wheels at zeta = 0: M (``"m"``) or its
   per-wheel copies (``"m_left"``, ``"m_right"`` of the twin motors), by the drivetrain
-  package's naming (:func:`~mltd_opt.analysis.tv_policy.traction_motor_names`). Every other
+  package's naming (:func:`~mltd_opt.drivetrain.base.traction_machine_names`). Every other
   machine (the MLTD's DM) is a vectoring actuator. Regeneration runs through the traction
   motors only.
 * **Braking (F_trac < 0): regeneration through the front axle only**, series blending with
@@ -29,8 +29,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mltd_opt.analysis.tv_policy import machine_input_w, traction_motor_names
+from mltd_opt.analysis.tv_policy import machine_input_w
 from mltd_opt.battery import battery_current_a
+from mltd_opt.drivetrain import traction_machine_names
 
 __all__ = [
     "SOC_ITERATIONS",
@@ -137,7 +138,7 @@ def regen_envelope_limit_nm(dt, omega_wl, omega_wr, wheel_torque_nm) -> np.ndarr
     """
     op = regen_operating_point(dt, omega_wl, omega_wr, wheel_torque_nm)
     limit = np.full(np.shape(wheel_torque_nm), np.inf)
-    for k in traction_motor_names(dt):
+    for k in traction_machine_names(dt.machines):
         per_nm = np.abs(np.asarray(op.torque[k], float) / wheel_torque_nm)
         t_max = np.asarray(dt.electric_machines[k].max_torque_nm(op.speed[k]), float)
         with np.errstate(divide="ignore"):

@@ -52,6 +52,7 @@ from mltd_opt.analysis.cycle_regen import (
 )
 from mltd_opt.analysis.energy_cruise import battery_pack
 from mltd_opt.analysis.powertrain import condition_operating_points
+from mltd_opt.drivetrain import traction_machine_names
 from mltd_opt.status import Status
 from mltd_opt.vehicle import cornering_state
 
@@ -234,7 +235,7 @@ def simulates(drivetrain) -> bool:
         True if it carries M or per-wheel copies of it (the regeneration path); every kind of
         :data:`mltd_opt.drivetrain.KINDS` does.
     """
-    return bool(tv_policy.traction_motor_names(drivetrain))
+    return bool(traction_machine_names(drivetrain.machines))
 
 
 def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
@@ -371,7 +372,7 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
     )
     trace["actuator_limited"] = act_limited
     m_limited = np.zeros(v.size, bool)
-    for k in tv_policy.traction_motor_names(dtr):
+    for k in traction_machine_names(dtr.machines):
         inside = dtr.electric_machines[k].in_envelope(
             trace[f"t_{k}_nm"], trace[f"omega_{k}_radps"], -1e-9
         )

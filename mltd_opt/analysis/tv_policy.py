@@ -51,6 +51,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mltd_opt import tyre as tyres
+from mltd_opt.drivetrain import traction_machine_names
 from mltd_opt.vehicle import cornering_state, road_loads
 
 __all__ = [
@@ -59,7 +60,6 @@ __all__ = [
     "POLISH_ITERATIONS",
     "PolicySplit",
     "check_policy",
-    "traction_motor_names",
     "actuator_names",
     "split_machine_names",
     "machine_input_w",
@@ -107,25 +107,6 @@ def check_policy(name: str) -> str:
     raise ValueError(f"policy = {name!r} is not known; valid: {', '.join(POLICIES)}")
 
 
-def traction_motor_names(dt) -> tuple:
-    """Names of a drivetrain's traction motors: M (``"m"``) or its copies (``"m_<side>"``).
-
-    The drivetrain package names M ``"m"`` and the per-wheel motors of the twin-motor kind
-    ``"m_left"`` and ``"m_right"``; they carry the traction torque at zeta = 0.
-
-    Parameters
-    ----------
-    dt : Drivetrain
-        The drivetrain model.
-
-    Returns
-    -------
-    tuple of str
-        ``("m",)`` for every kind with one motor M, ``("m_left", "m_right")`` for twin motors.
-    """
-    return tuple(k for k in dt.machines if k == "m" or k.startswith("m_"))
-
-
 def actuator_names(dt) -> tuple:
     """Names of a drivetrain's own vectoring machines: every machine but the traction motors.
 
@@ -141,7 +122,7 @@ def actuator_names(dt) -> tuple:
         kinds (their actuators draw no electrical power of their own) and the twin motors
         (the traction motors vector themselves).
     """
-    traction = traction_motor_names(dt)
+    traction = traction_machine_names(dt.machines)
     return tuple(name for name in dt.machines if name not in traction)
 
 
@@ -159,7 +140,7 @@ def split_machine_names(dt) -> tuple:
         :func:`actuator_names`, plus the traction motors where there is more than one (the
         twin motors carry the split: zeta moves torque from one to the other).
     """
-    traction = traction_motor_names(dt)
+    traction = traction_machine_names(dt.machines)
     return actuator_names(dt) + (traction if len(traction) > 1 else ())
 
 

@@ -26,6 +26,7 @@ from mltd_opt.drivetrain.base import (
     LimitPoint,
     LimitRow,
     neutral_motor_torque,
+    traction_machine_names,
 )
 from mltd_opt.drivetrain.brake_tv import BrakeTV
 from mltd_opt.drivetrain.clutch_tvd import ClutchTVD
@@ -46,6 +47,7 @@ __all__ = [
     "from_config",
     "kind_class",
     "neutral_motor_torque",
+    "traction_machine_names",
     "TwinMotor",
 ]
 

@@ -16,6 +16,7 @@ __all__ = [
     "DrivetrainOperatingPoint",
     "Drivetrain",
     "traction_motor",
+    "traction_machine_names",
     "LimitPoint",
     "LimitRow",
     "machine_envelope_rows",
@@ -212,6 +213,26 @@ def machine_envelope_rows(name: str, machine: ElectricMachine, torque_nm, omega_
         LimitRow(f"{name}_power", torque_nm * omega_radps, -p_max, p_max, p_max),
         LimitRow(f"{name}_speed", omega_radps, -w_max, w_max, w_max),
     ]
+
+
+def traction_machine_names(machines) -> tuple:
+    """The machines that drive the wheels: M (``"m"``) or its per-wheel copies (``"m_<side>"``).
+
+    The drivetrain package names M ``"m"`` and the twin-motor kind's motors ``"m_left"`` and
+    ``"m_right"``; they carry the traction torque at zeta = 0. Every other machine (the
+    MLTD's distributing motor ``"dm"``) is a vectoring actuator.
+
+    Parameters
+    ----------
+    machines : iterable of str
+        A drivetrain's machine names (e.g. ``dt.machines``).
+
+    Returns
+    -------
+    tuple of str
+        ``("m",)`` for every kind with one motor M, ``("m_left", "m_right")`` for twin motors.
+    """
+    return tuple(k for k in machines if k == "m" or k.startswith("m_"))
 
 
 def traction_motor(section) -> ElectricMachine:
