@@ -580,3 +580,22 @@ def test_open_differential_doe_cannot_vector_and_has_no_dm(tmp_path):
     for v_kmh, ay in zip(cols["speed_kmh"], cols["ay_max_mps2"], strict=True):
         r0 = _tight_reference(cfg).solve(v_kmh / 3.6, 0.0, 1.1, zeta=0.0, sensitivities=False)
         assert ay == pytest.approx(r0.ay_max_mps2, abs=1e-7)
+
+
+def test_varying_a_field_the_drivetrain_kind_has_not_is_a_spec_error():
+    """Regression: varying gear_train.motor_ratio with drivetrain.kind = open_differential
+    passed the spec check (every section's fields were accepted for every kind), then every
+    chunk failed with KeyError: 'gear_train' and the run crashed on the missing status column.
+    It is now refused when the spec loads, naming the variable and the kind's sections."""
+    with pytest.raises(doe.DOEError, match=r"variables\.gear_train\.motor_ratio: drivetrain\.kind"):
+        doe.load_spec(small_spec(), overrides=["drivetrain.kind=open_differential"])
+
+
+def test_a_run_whose_every_chunk_raises_reports_zero_counts(tmp_path, monkeypatch):
+    """Regression: with no chunk stored the status count read a column that did not exist
+    (KeyError: Field "status" does not exist in schema) instead of reporting the failures."""
+    spec = small_spec(chunk_size=36)
+    monkeypatch.setattr(solve, "solve_points", failing_solve_points(POINT_0))
+    run = serial(spec, tmp_path / "out")
+    assert list(run.not_computed) == [0] and not run.complete
+    assert sum(run.status_counts.values()) == 0

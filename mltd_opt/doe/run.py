@@ -344,7 +344,9 @@ def run_doe(
         finally:
             if bar is not None:
                 bar.close()
-    st = load_results(out, columns=["status"]).column("status").to_pylist()
+    stored = load_results(out, columns=["status"])
+    # no chunk stored (every one failed): no status column, every count 0
+    st = stored.column("status").to_pylist() if "status" in stored.column_names else []
     run.status_counts = {s: st.count(s) for s in STATUSES}
     run.seconds = time.perf_counter() - t0
     return run

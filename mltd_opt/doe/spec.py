@@ -303,6 +303,17 @@ def _base_config(fixed: dict, settings: _Settings, root: Path, overrides, docs):
     return path, config_to_dict(base_cfg), conditions
 
 
+def _check_section(name: str, base: dict) -> None:
+    """A varied config field's section must exist for the base config's drivetrain kind."""
+    sec = name.split(".", 1)[0] if "." in name else None
+    if sec is not None and sec not in base:
+        kind = base.get("drivetrain", {}).get("kind", "mltd")
+        raise DOEError(
+            f"variables.{name}: drivetrain.kind = {kind!r} has no [{sec}] section; "
+            f"its sections: {', '.join(sorted(k for k, v in base.items() if isinstance(v, dict)))}"
+        )
+
+
 def load_spec(
     source: str | Path | Mapping, *, overrides: list[str] | None = None, root: Path | None = None
 ) -> DOESpec:
@@ -361,6 +372,7 @@ def load_spec(
         if name in fixed:
             raise DOEError(f"{name} is both a variable and fixed")
         variables[name] = _parse_variable(name, d, settings.sampler, docs)
+        _check_section(name, base_doc)
     if settings.sampler == "grid" and n is not None:
         size = math.prod(v.grid_levels().size for v in variables.values())
         if n != size:
