@@ -45,6 +45,21 @@ def test_codesign_refuses_a_kind_without_its_variables(kind, capsys):
     assert "drivetrain.kind" in err and kind in err and "'mltd'" in err
 
 
+@pytest.mark.parametrize("kind", OTHER_KINDS)
+def test_reproduce_refuses_a_kind_without_the_mltds_parts(kind, capsys, tmp_path):
+    """Regression: ``reproduce --set drivetrain.kind=open_differential`` crashed in its first
+    section (exit 1, "failed: 'NoneType' object has no attribute 'k_r'"). The paper's figures
+    are of the MLTD's gear train and DM: one line, exit 2, naming the field, nothing written."""
+    out = tmp_path / "results"
+    assert (
+        main(["reproduce", "--quick", "--out", str(out), "--set", f"drivetrain.kind={kind}"]) == 2
+    )
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert "drivetrain.kind" in err and kind in err and "'mltd'" in err
+    assert not out.exists() or not any(out.iterdir())
+
+
 # ------------------------------------------------------------------ energy, every kind
 @pytest.mark.parametrize("turn", ["straight", "left", "right"])
 @pytest.mark.parametrize("kind", C.ARCHITECTURES)

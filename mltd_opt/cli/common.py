@@ -34,6 +34,7 @@ __all__ = [
     "check_speeds_kmh",
     "spec_count",
     "check_work_size",
+    "require_mltd",
     "progress_bar",
 ]
 
@@ -536,3 +537,30 @@ def print_result(d: dict, as_json: bool) -> None:
             if not isinstance(v, list | dict) and v != ""
         )
     )
+
+
+def require_mltd(cfg, command_name: str, what: str) -> None:
+    """Refuse a config whose drivetrain is not the MLTD, for commands about the MLTD's own parts.
+
+    Parameters
+    ----------
+    cfg : Config
+        The design case.
+    command_name : str
+        The command (``codesign``, ``reproduce``).
+    what : str
+        What the command does that needs the MLTD (e.g. "co-optimises the MLTD's k_r, k_l,
+        r_m and DM rating").
+
+    Raises
+    ------
+    UsageError
+        One line naming ``drivetrain.kind``, why, and the valid kind, for another kind.
+    """
+    kind = cfg.drivetrain.kind
+    if kind != "mltd":
+        raise UsageError(
+            f"drivetrain.kind = {kind!r}: {command_name} {what}, which the {kind} drivetrain "
+            f"does not have; valid: drivetrain.kind = 'mltd' (compare the kinds with "
+            f"`mltd-opt compare`)"
+        )

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from mltd_opt.cli.common import UsageError, check_output_path, command, load_cfg
+from mltd_opt.cli.common import UsageError, check_output_path, command, load_cfg, require_mltd
 from mltd_opt.status import EXIT_OK
 
 __all__ = ["register", "run"]
@@ -40,6 +40,9 @@ def run(ns) -> int:
                 f"--readme {readme}: has no generated-table markers ({', '.join(README_MARKERS)})"
             )
     cfg = load_cfg(ns)
+    require_mltd(
+        cfg, "reproduce", "regenerates the paper's figures of the MLTD's gear train and DM"
+    )
     res = reproduce.run(ns.out, cfg=cfg, quick=ns.quick, log=lambda m: print(m, file=sys.stderr))
     rows = res["rows"]
     if ns.readme:
