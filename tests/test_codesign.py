@@ -499,6 +499,11 @@ def test_section_quick(paper_cfg, tmp_path):
     assert any("binding at the optimum: 0-100 km/h time" in n for n in names)
     assert "r_m" in sec.text and "housing" in sec.text
     assert "| accel_0_100 |" in sec.text  # the side-by-side margin table
+    # item 3: the default duty is the drives'; the file's mix is solved beside it
+    assert "'drive_duty'" in sec.text and "| file |" in sec.text and "| drives |" in sec.text
+    duty_rows = {r.quantity: r for r in sec.rows if r.quantity.startswith("co-design duty:")}
+    dm = duty_rows["co-design duty: dm_rated_torque_nm (file mix -> drives)"]
+    assert dm.paper != dm.ours  # the duties size the DM differently
 
 
 def test_cli_payload_contract(paper_cfg):
@@ -522,7 +527,11 @@ def test_cli_payload_contract(paper_cfg):
         assert key in out, key
     assert out["status"] == "ok"
     assert out["baseline"]["k_r"] == pytest.approx(120 / 72)
-    assert out["energy_wh_per_km"] < out["baseline"]["energy_wh_per_km"]
+    # the default duty is the drives'; under it Table 2 is cheaper only because it breaks the
+    # DM requirement (its 6 kW DM cannot hold zeta* of the limit turns while accelerating)
+    assert out["scenarios"]["duty"] == "drives"
+    assert out["feasible"] and not out["baseline"]["feasible"]
+    assert all(v.startswith("accel ") for v in out["baseline"]["violations"])
     d = out["integer_designs"][0]
     assert {"z_rr", "z_sr", "z_rl", "z_sl", "planets", "energy_wh_per_km"} <= set(d)
     assert {"planet_teeth_right", "planet_teeth_left", "geometry_ok", "profile_shift"} <= set(d)
