@@ -10,34 +10,9 @@ and their energy at the co-design's scenarios is in ``mltd-opt compare``).
 
 from __future__ import annotations
 
-from mltd_opt.cli.common import UsageError, command, finish, load_cfg, print_json
+from mltd_opt.cli.common import command, finish, load_cfg, print_json, require_mltd
 
-__all__ = ["register", "run", "check_kind"]
-
-#: The drivetrain kind whose design variables the co-design optimises.
-CODESIGN_KIND = "mltd"
-
-
-def check_kind(cfg) -> None:
-    """Refuse a config whose drivetrain has none of the co-design's variables (k_r, k_l, DM).
-
-    Parameters
-    ----------
-    cfg : Config
-        The design case.
-
-    Raises
-    ------
-    UsageError
-        One line naming ``drivetrain.kind`` and why, for a kind other than the MLTD.
-    """
-    kind = cfg.drivetrain.kind
-    if kind != CODESIGN_KIND:
-        raise UsageError(
-            f"drivetrain.kind = {kind!r}: codesign co-optimises the MLTD's k_r, k_l, r_m and "
-            f"DM rating, which the {kind} drivetrain does not have; valid: "
-            f"drivetrain.kind = {CODESIGN_KIND!r} (compare the kinds with `mltd-opt compare`)"
-        )
+__all__ = ["register", "run"]
 
 
 def run(ns) -> int:
@@ -54,12 +29,12 @@ def run(ns) -> int:
     -------
     int
         0 when the optimisation converged, else 1 (2 for a drivetrain kind other than the
-        MLTD, see :func:`check_kind`).
+        MLTD, see :func:`~mltd_opt.cli.common.require_mltd`).
     """
     from mltd_opt.paper.codesign_section import codesign_cli_payload
 
     cfg = load_cfg(ns)
-    check_kind(cfg)
+    require_mltd(cfg, "codesign", "co-optimises the MLTD's k_r, k_l, r_m and DM rating")
     d = codesign_cli_payload(cfg, ns.scenarios, duty=ns.duty)
     status = str(d.get("status", "failed"))
     reason = str(d.get("reason", "") or d.get("codesign_status", "") or "")
