@@ -13,7 +13,7 @@ import pytest
 
 from mltd_opt.analysis import cornering as mc
 from mltd_opt.analysis.cornering import fast
-from mltd_opt.analysis.cornering.fast_kernel import OFF_C, ROWS, kernel
+from mltd_opt.analysis.cornering.fast_kernel import BASE_ROWS, kernel
 from mltd_opt.config import paper_case
 from mltd_opt.units import KMH_TO_MPS
 
@@ -44,8 +44,8 @@ def _rows_at(prob, res):
     """The reduced rows (the NLP's rows, capacities on their circles) at each solution."""
     k = kernel(prob)
     z_left = res.turn * res.zeta_opt
-    p = np.column_stack([res.speed_mps, res.ax_mps2, res.mu, res.mass_kg])
-    return k(res.ay_max_mps2, z_left, p)[:, OFF_C : OFF_C + len(ROWS)]
+    p = np.column_stack([res.speed_mps, res.ax_mps2, res.mu, res.mass_kg, res.turn])
+    return k(res.ay_max_mps2, z_left, p)[:, k.off_c : k.off_c + k.nc]
 
 
 def _compare(prob, v, ax, mu, m, turn):
@@ -56,7 +56,11 @@ def _compare(prob, v, ax, mu, m, turn):
 
 def _check_agreement(prob, r_fast, r_ipopt):
     assert [str(s) for s in r_fast.status] == [str(s) for s in r_ipopt.status]
-    both = r_fast.ok & r_ipopt.ok
+    return _check_agreement_rows(prob, r_fast, r_ipopt, np.ones(len(r_fast.status), bool))
+
+
+def _check_agreement_rows(prob, r_fast, r_ipopt, keep):
+    both = r_fast.ok & r_ipopt.ok & keep
     assert np.all(np.abs(r_fast.ay_max_mps2 - r_ipopt.ay_max_mps2)[both] <= 1e-8)
     c_fast, c_ipopt = _rows_at(prob, r_fast), _rows_at(prob, r_ipopt)
     act_fast, act_ipopt = np.abs(c_fast) <= 1e-9, np.abs(c_ipopt) <= 1e-9
@@ -66,10 +70,11 @@ def _check_agreement(prob, r_fast, r_ipopt):
     # tolerance: there only the radius row is compared, and the fast |zeta*| is no larger
     # than Ipopt's beyond 1e-3 (Ipopt's zeta resolution where the front row is nearly
     # tangent in zeta)
-    radius = act_fast[:, ROWS.index("turn_radius_below_wheelbase")]
+    radius = act_fast[:, BASE_ROWS.index("turn_radius_below_wheelbase")]
     unique = both & ~radius
     assert np.array_equal(act_fast[unique], act_ipopt[unique])
-    assert np.array_equal(radius[both], act_ipopt[both, ROWS.index("turn_radius_below_wheelbase")])
+    r_radius = BASE_ROWS.index("turn_radius_below_wheelbase")
+    assert np.array_equal(radius[both], act_ipopt[both, r_radius])
     assert np.all(np.abs(r_fast.zeta_opt - r_ipopt.zeta_opt)[unique] <= 1e-6)
     loose = both & radius
     assert np.all(np.abs(r_fast.zeta_opt[loose]) <= np.abs(r_ipopt.zeta_opt[loose]) + 1e-3)
@@ -178,20 +183,94 @@ def test_sweep_cli_parquet_and_solver_column(tmp_path):
 
 
 def test_fast_path_with_machine_limits_agrees_with_ipopt():
-    """Regression (merge of the fast solver with machine limits): the fast path solves the
-    problem without machine limits, so its solutions must be checked against the limit rows;
-    points beyond a limit (the DM at 130-140 km/h, a DM-torque point at 20 km/h, a_x 2) go to
-    Ipopt. Statuses and a_y* then equal the all-Ipopt sweep's."""
-    from mltd_opt.analysis import cornering as mc
-    from mltd_opt.config import paper_case
-
+    """Regression (merge of the fast solver with machine limits): points where a DM or M
+    limit binds (the DM at 130-140 km/h, a DM-torque point at 20 km/h, a_x 2) are solved by
+    the fast path with the limit rows in its enumeration: statuses, reasons and a_y* equal
+    the all-Ipopt sweep's."""
     prob = mc.problem_for(paper_case())
     assert prob.machine_limits
     v = np.array([60.0, 100.0, 130.0, 140.0, 20.0, 140.0]) / 3.6
     ax = np.array([0.0, 0.0, 0.0, 0.0, 2.0, 0.0])
     turn = np.array([1.0, 1.0, 1.0, 1.0, -1.0, -1.0])
-    fast = mc.sweep(prob, v, ax, 1.1, turn=turn, solver="fast")
+    fast_ = mc.sweep(prob, v, ax, 1.1, turn=turn, solver="fast")
     ipopt = mc.sweep(prob, v, ax, 1.1, turn=turn, solver="ipopt")
-    assert [str(s) for s in fast.status] == [str(s) for s in ipopt.status]
-    assert "limited" in [str(s) for s in fast.status]
-    np.testing.assert_allclose(fast.ay_max_mps2, ipopt.ay_max_mps2, rtol=0, atol=1e-6)
+    assert fast_.solver == ("fast",) * 6
+    assert [str(s) for s in fast_.status] == [str(s) for s in ipopt.status]
+    assert fast_.reason == ipopt.reason
+    assert "limited" in [str(s) for s in fast_.status]
+    np.testing.assert_allclose(fast_.ay_max_mps2, ipopt.ay_max_mps2, rtol=0, atol=1e-6)
+
+
+def _limits_problem(kind="mltd"):
+    from mltd_opt.analysis.compare import kind_config
+    from mltd_opt.drivetrain import from_config
+
+    cfg = paper_case() if kind == "mltd" else kind_config(paper_case(), kind)
+    dt = from_config(cfg)
+    return mc.CorneringProblem(
+        cfg.vehicle, cfg.gear_train, zeta_bounds=dt.zeta_bounds, drivetrain=dt, ipopt_options=TIGHT
+    )
+
+
+def test_kernel_limit_rows_are_the_nlp_rows():
+    """The kernel's machine-limit rows (upper - e and e - lower, scaled) are the NLP's limit
+    rows wherever the turn-radius row holds and a_y > 1e-3 (where the NLP's clamp of the
+    geometry's a_y is inactive): the same function, left and right turns."""
+    prob = _limits_problem()
+    k = kernel(prob)
+    assert not k.unchecked and {n for n in k.limit_of if n} == set(prob.limit_names)
+    rng = np.random.default_rng(4)
+    n = 400
+    v = rng.uniform(10.0, 150.0, n) * KMH_TO_MPS
+    ay = rng.uniform(0.01, 1.0, n) * np.minimum(v**2 / prob.vehicle.wheelbase_m, 12.0)
+    z, turn = rng.uniform(-1.0, 1.0, n), np.where(rng.random(n) < 0.5, 1.0, -1.0)
+    p = np.column_stack([v, rng.uniform(-3, 3, n), rng.uniform(0.3, 1.2, n), 1500 + 0 * v, turn])
+    c = k(ay, z, p, second=False)[:, k.off_c : k.off_c + k.nc]
+    nl = len(prob.limit_names)
+    for i in range(n):
+        _, g = prob.violation([ay[i], z[i], 0.0, 0.0], p[i])
+        for j, name in enumerate(k.limit_of):
+            if name:
+                e = g[len(g) - nl + prob.limit_names.index(name)]
+                lo, hi = (
+                    prob._lbg[-nl + prob.limit_names.index(name)],
+                    prob._ubg[-nl + prob.limit_names.index(name)],
+                )
+                want = hi - e if k.rows[j].endswith("_upper") else e - lo
+                assert abs(c[i, j] - want) <= 1e-12 * (1.0 + abs(want))
+
+
+def test_fast_equals_ipopt_with_machine_limits_over_the_domain():
+    """2000 random points of the whole domain with the MLTD's machine limits (M and DM
+    torque, power and speed rows): the same status and reason (the binding limits named),
+    a_y* within 1e-8, zeta* within 1e-6 where unique, the same active rows; nearly every
+    solved point is certified by the fast path, and the points the machines cannot serve
+    are proved infeasible by it (a compact relaxation without a feasible KKT point)."""
+    prob = _limits_problem()
+    r_fast, r_ipopt = _compare(prob, *_domain(2000, 12))
+    s_fast = np.array([str(s) for s in r_fast.status])
+    s_ipopt = np.array([str(s) for s in r_ipopt.status])
+    # where Ipopt fails (no answer), the fast path may prove infeasibility
+    proved = (s_ipopt == "failed") & (s_fast == "infeasible")
+    assert np.array_equal(s_fast[~proved], s_ipopt[~proved])
+    both, unique = _check_agreement_rows(prob, r_fast, r_ipopt, ~proved)
+    reasons_f, reasons_i = np.array(r_fast.reason, object), np.array(r_ipopt.reason, object)
+    assert np.array_equal(reasons_f[both], reasons_i[both])
+    assert any("machine limit binds" in r for r in reasons_f[both])
+    solver = np.array(r_fast.solver)
+    assert np.mean(solver[both] == "fast") > 0.95
+    infeasible = (s_fast == "infeasible") & (solver == "fast")
+    assert infeasible.sum() > 100  # the machines' limits: hard a_x at speed
+
+
+def test_kinds_with_non_smooth_limit_rows_check_them_after_the_solve():
+    """twin_motor's motor rows T/T_max(omega) (a min of torque and power/speed) are not
+    smooth: the kernel leaves them out and the fast path checks them after solving the
+    relaxation; points beyond them go to Ipopt. Statuses and a_y* equal Ipopt's."""
+    prob = _limits_problem("twin_motor")
+    assert set(kernel(prob).unchecked) == set(prob.limit_names)
+    v, ax, mu, m, turn = _domain(200, 8)
+    r_fast, r_ipopt = _compare(prob, v, ax, mu, m, turn)
+    assert [str(s) for s in r_fast.status] == [str(s) for s in r_ipopt.status]
+    both = r_fast.ok & r_ipopt.ok
+    assert np.all(np.abs(r_fast.ay_max_mps2 - r_ipopt.ay_max_mps2)[both] <= 1e-8)

@@ -15,7 +15,13 @@ from mltd_opt.config import Vehicle
 from mltd_opt.tyre import FrictionCircle, TyreModel
 from mltd_opt.vehicle import cornering_state
 
-__all__ = ["validate_condition", "turn_sign", "straight_feasible", "infeasibility_reason"]
+__all__ = [
+    "validate_condition",
+    "turn_sign",
+    "straight_feasible",
+    "infeasibility_reason",
+    "infeasibility_reasons",
+]
 
 _WHEELS = ("front_left", "front_right", "rear_left", "rear_right")
 _A_Y_STRAIGHT = 1e-6  # [m/s^2] the "straight" state of the screen (a_y -> 0)
@@ -148,16 +154,41 @@ def infeasibility_reason(veh: Vehicle, v, ax, mu, m, tyre: TyreModel | None = No
         The physical reason, or ``""`` if the straight state passes the screen (then the
         screen proves nothing: the reason is the solver's).
     """
+    return str(infeasibility_reasons(veh, v, ax, mu, m, tyre)[0])
+
+
+def infeasibility_reasons(veh: Vehicle, v, ax, mu, m, tyre: TyreModel | None = None):
+    """:func:`infeasibility_reason` of many conditions at once (vectorised).
+
+    Parameters
+    ----------
+    veh : Vehicle
+        The car.
+    v, ax, mu, m : float or array
+        Speed [m/s], longitudinal acceleration [m/s^2], adhesion [-], mass [kg] (broadcast).
+    tyre : TyreModel, optional
+        The tyre model (default the friction circle).
+
+    Returns
+    -------
+    ndarray of object
+        Per condition its reason (``""`` where the straight state passes the screen).
+    """
     tyre = FrictionCircle() if tyre is None else tyre
+    v, ax, mu, m = (np.atleast_1d(a).astype(float) for a in np.broadcast_arrays(v, ax, mu, m))
     s = _straight_state(veh, v, ax, mu, m)
-    fz = np.array(s.tyre_loads, float)
-    if np.any(fz <= 0):
-        names = [n for n, f in zip(_WHEELS, fz, strict=True) if f <= 0]
-        return f"wheel lift: {', '.join(names)} unloaded even without cornering"
-    grip = float(tyre.grip(fz[0], mu) + tyre.grip(fz[1], mu))
-    if abs(float(s.tractive_force)) > grip:
-        return (
-            f"drive force above grip: F_trac = {float(s.tractive_force):.0f} N exceeds "
-            f"the front axle's mu*F_z = {grip:.0f} N"
-        )
-    return ""
+    fz = np.array([np.broadcast_to(np.asarray(f, float), v.shape) for f in s.tyre_loads])
+    out = np.full(v.shape, "", dtype=object)
+    lift = fz <= 0
+    code = lift.T @ (1 << np.arange(len(_WHEELS)))
+    for key in np.unique(code[code > 0]):
+        names = [n for k, n in enumerate(_WHEELS) if key >> k & 1]
+        out[code == key] = f"wheel lift: {', '.join(names)} unloaded even without cornering"
+    grip = np.asarray(tyre.grip(fz[0], mu) + tyre.grip(fz[1], mu), float)
+    f_trac = np.broadcast_to(np.asarray(s.tractive_force, float), v.shape)
+    over = (code == 0) & (np.abs(f_trac) > grip)
+    out[over] = [
+        f"drive force above grip: F_trac = {f:.0f} N exceeds the front axle's mu*F_z = {g:.0f} N"
+        for f, g in zip(f_trac[over].tolist(), grip[over].tolist(), strict=True)
+    ]
+    return out

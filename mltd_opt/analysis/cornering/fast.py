@@ -45,30 +45,37 @@ from itertools import combinations
 
 import numpy as np
 
-from mltd_opt.analysis.cornering.fast_kernel import NC as _NC
-from mltd_opt.analysis.cornering.fast_kernel import OFF_C as _OFF_C
-from mltd_opt.analysis.cornering.fast_kernel import OFF_D as _OFF_D
-from mltd_opt.analysis.cornering.fast_kernel import OFF_F as _OFF_F
-from mltd_opt.analysis.cornering.fast_kernel import OFF_J as _OFF_J
-from mltd_opt.analysis.cornering.fast_kernel import ROWS, kernel
+from mltd_opt.analysis.cornering.fast_kernel import BASE_ROWS, kernel
 from mltd_opt.tyre import FrictionCircle
 
-__all__ = ["ROWS", "FastSolution", "candidates", "solve_fast", "covers"]
+__all__ = ["BASE_ROWS", "FastSolution", "candidates", "solve_fast", "covers"]
 
-_RADIUS = ROWS.index("turn_radius_below_wheelbase")
-_BOUNDS = _NC  # the bit of the zeta bounds in a relaxation's mask (after the rows' bits)
+_NO_LIMITS = ("",) * len(BASE_ROWS)
+_RADIUS = BASE_ROWS.index("turn_radius_below_wheelbase")
+_CIRCLES = 3 << BASE_ROWS.index("friction_circle_front_left")  # both front circles at y = 0
 _FIRST = 1 << 0  # the first relaxation: the front row alone, zeta free
-_ADHESION = 1 << 0 | 1 << 1 | 1 << _BOUNDS  # the adhesion rows and the zeta bounds
-# then also the front circles at y = 0 and the turn radius
-_WIDER = _ADHESION | 1 << ROWS.index("turn_radius_below_wheelbase") | 3 << (_NC - 2)
-_EVERY = (1 << (_NC + 1)) - 1
 _FEAS = 1e-9  # largest violation of a certified point (scaled rows)
 _MULT = -1e-12  # smallest multiplier of a certified point (the regulariser's are ~1e-9)
-_ACTIVE = 1e-8  # a zeta-bound multiplier above this makes the point "limited"
-_MAX_ITER = 30
+_ACTIVE = 1e-8  # a multiplier above this makes the point "limited" (zeta bound, machine limit)
+_MAX_ITER = 20  # Newton iterations per candidate (converged ones need <= 14 here)
 _CHUNK = 8192  # points per block (bounds the working memory)
+# further starts (a_y as a fraction of min(1.1 mu g, v^2/L), zeta as one of its range) of the
+# candidates of a relaxation before it is taken to have no feasible KKT point
+_STARTS = ((0.5, 0.5), (0.9, 0.25), (0.9, 0.75), (0.25, 0.5), (0.7, 0.0), (0.7, 1.0))
 # equation kinds of a candidate
 _ROW, _STAT, _ZLO, _ZHI = 0, 1, 2, 3
+
+
+def _masks(nc: int) -> tuple[int, int, int, int]:
+    """Relaxation masks over nc rows: (zeta-bound bit, adhesion, wider, everything).
+
+    The bit of the zeta bounds follows the rows' bits; "adhesion" is both adhesion rows and
+    the zeta bounds, "wider" also the front circles at y = 0 and the turn radius.
+    """
+    bounds = nc
+    adhesion = 1 << 0 | 1 << 1 | 1 << bounds
+    wider = adhesion | 1 << _RADIUS | _CIRCLES
+    return bounds, adhesion, wider, (1 << (nc + 1)) - 1
 
 
 def covers(problem) -> bool:
@@ -87,13 +94,13 @@ def covers(problem) -> bool:
     return isinstance(problem.tyre, FrictionCircle) and kernel(problem) is not None
 
 
-def candidates(rows=tuple(range(_NC)), bounds: bool = True, stationary=None) -> list[tuple]:
+def candidates(rows=None, bounds: bool = True, stationary=None) -> list:
     """The candidate active sets over some rows: pairs of KKT equations and a start.
 
     Parameters
     ----------
     rows : tuple of int
-        Indices into :data:`ROWS`.
+        Indices into the kernel's rows (default those of :data:`BASE_ROWS`).
     bounds : bool
         Include the candidates with a zeta bound.
     stationary : tuple of int, optional
@@ -109,6 +116,7 @@ def candidates(rows=tuple(range(_NC)), bounds: bool = True, stationary=None) -> 
         a vertex with the turn-radius row fixes a_y, and its other row then has a root on
         each side of the zeta that suits it best; the regulariser wants the one nearer 0.
     """
+    rows = tuple(range(len(BASE_ROWS))) if rows is None else rows
     alone = rows if stationary is None else [j for j in rows if j in stationary]
     out = [((_ROW, j), (_STAT, j), 0) for j in alone]
     out += [((_ROW, i), (_ROW, j), 0) for i, j in combinations(rows, 2)]
@@ -135,7 +143,18 @@ class FastSolution:
     candidate : ndarray of int
         Index of the winning candidate in :func:`candidates` (-1 where none).
     active : ndarray of bool
-        (n, 7) rows of :data:`ROWS` within 1e-9 of their bound at the point.
+        (n, nc) rows of the kernel (``rows``) within 1e-9 of their bound at the point.
+    binding : ndarray of bool
+        (n, nc) rows of the winning candidate with a multiplier above 1e-8.
+    infeasible : ndarray of int
+        Per point 0, or the mask of a relaxation (bit j: row j, bit nc: the zeta bounds) with
+        the adhesion, radius and front-circle rows, the zeta bounds and a machine-limit row
+        that has no feasible KKT point (from every start) while a smaller relaxation had
+        one: its set is compact, so it is empty, and so is the problem's.
+    rows : tuple of str
+        The kernel's row names (:data:`BASE_ROWS`, then the machine-limit sides).
+    limit_of : tuple of str
+        Per row its machine-limit row's name (``""`` for the base rows).
     """
 
     ay_mps2: np.ndarray
@@ -144,6 +163,10 @@ class FastSolution:
     limited: np.ndarray
     candidate: np.ndarray
     active: np.ndarray
+    binding: np.ndarray
+    infeasible: np.ndarray
+    rows: tuple = BASE_ROWS
+    limit_of: tuple = _NO_LIMITS
 
 
 def _newton(kernel, cand, a, z, p, lo, hi):
@@ -170,10 +193,10 @@ def _front_start(kernel, p, lo, hi, a_small):
     a_good = np.full(a.size, np.nan)
     step = np.zeros(a.size)
     live = np.arange(a.size)
-    for _ in range(_MAX_ITER // 2):
+    for _ in range(15):
         o = kernel(a[live], z[live], p[live], second=False)
-        c, c_a = o[:, _OFF_C], o[:, _OFF_J]
-        fl, fr = o[:, _OFF_C + 2], o[:, _OFF_C + 3]
+        c, c_a = o[:, kernel.off_c], o[:, kernel.off_j]
+        fl, fr = o[:, kernel.off_c + 2], o[:, kernel.off_c + 3]
         ok = np.isfinite(c) & np.isfinite(c_a) & (c_a < 0)
         with np.errstate(all="ignore"):
             da = np.clip(-c / c_a, -2.0, 2.0)
@@ -193,9 +216,9 @@ def _front_start(kernel, p, lo, hi, a_small):
 
 
 def _row_roots(kernel, p, z0, a0, rows):
-    """a_y with c_j(a_y, z0) = 0 for each row j (NaN where not found): (7, n) start values."""
+    """a_y with c_j(a_y, z0) = 0 for each row j (NaN where not found): (nc, n) start values."""
     n = p.shape[0]
-    out = np.full((_NC, n), np.nan)
+    out = np.full((kernel.nc, n), np.nan)
     nr = len(rows)
     k1 = np.full(nr * n, _ROW)
     r1 = np.repeat(rows, n)
@@ -209,16 +232,16 @@ def _row_roots(kernel, p, z0, a0, rows):
     return out
 
 
-def _multipliers(out, cand, lo, hi):
-    """KKT multipliers (lambda_1, lambda_2) of the candidate's two equations and their signs ok."""
+def _multipliers(kernel, out, cand, lo, hi):
+    """KKT multipliers of the candidate's two equations: (signs ok, bound's, rows' (n, 2))."""
     (k1, r1), (k2, r2) = cand[:2]
     n = out.shape[0]
     idx = np.arange(n)
-    fa, fz = out[:, _OFF_F + 1], out[:, _OFF_F + 2]
+    fa, fz = out[:, kernel.off_f + 1], out[:, kernel.off_f + 2]
 
     def grad(row):
-        r_ = np.clip(row, 0, _NC - 1)
-        return out[idx, _OFF_J + r_], out[idx, _OFF_J + _NC + r_]
+        r_ = np.clip(row, 0, kernel.nc - 1)
+        return out[idx, kernel.off_j + r_], out[idx, kernel.off_j + kernel.nc + r_]
 
     a1, z1 = grad(r1)
     a2, z2 = grad(r2)
@@ -228,11 +251,11 @@ def _multipliers(out, cand, lo, hi):
         det = a1 * z2 - a2 * z1
         l1 = (fa * z2 - a2 * fz) / det
         l2 = (a1 * fz - fa * z1) / det
+        # bound: grad f = lam c' + mu e_z, mu >= 0 at lo, <= 0 at hi (free when lo == hi)
+        mu_b = fz - lam_single * z1
     is_stat = k2 == _STAT
     is_vertex = k2 == _ROW
     is_bound = (k2 == _ZLO) | (k2 == _ZHI)
-    # bound: grad f = lam c' + mu e_z, mu >= 0 at lo, <= 0 at hi (free when lo == hi)
-    mu_b = fz - lam_single * z1
     lam1 = np.where(is_vertex, l1, lam_single)
     lam2 = np.select([is_vertex, is_bound], [l2, mu_b], 0.0)
     ok = lam1 >= _MULT
@@ -240,8 +263,9 @@ def _multipliers(out, cand, lo, hi):
     fixed = lo == hi
     ok &= ~is_bound | fixed | np.where(k2 == _ZLO, mu_b >= _MULT, mu_b <= -_MULT)
     ok &= is_stat | is_vertex | is_bound
-    bound_mult = np.where(is_bound, np.abs(mu_b), 0.0)
-    return ok, bound_mult
+    bound_mult = np.where(is_bound & ~fixed, np.abs(mu_b), 0.0)
+    rows_mult = np.column_stack([lam1, np.where(is_vertex, l2, 0.0)])
+    return ok, bound_mult, rows_mult
 
 
 class _Block:
@@ -252,6 +276,7 @@ class _Block:
         n = p.shape[0]
         a0 = np.minimum(0.8 * p[:, 2] * kernel.gravity, p[:, 0] ** 2 / kernel.wheelbase)
         self.a_small = 0.05 * a0
+        self.a_cap = np.minimum(1.1 * p[:, 2] * kernel.gravity, p[:, 0] ** 2 / kernel.wheelbase)
         self.a_front, self.z_start = _front_start(kernel, p, lo, hi, self.a_small)
         self.roots = {0: self.a_front}
         self.solved: dict = {}  # candidate -> (mask of points solved, results over n points)
@@ -282,7 +307,8 @@ class _Block:
                 z=np.full(n, np.nan),
                 kkt=np.zeros(n, bool),
                 mu=np.zeros(n),
-                c=np.full((n, _NC), np.nan),
+                lam=np.zeros((n, 2)),
+                c=np.full((n, self.kernel.nc), np.nan),
                 f=np.full(n, np.inf),
             )
             self.solved[cand] = (np.zeros(n, bool), res)
@@ -294,30 +320,41 @@ class _Block:
         return {k: v[pts] for k, v in res.items()}
 
     def _solve(self, cand, pts, res):
-        (k1, r1), (k2, r2), zero_start = cand
+        (k1, r1), (k2, r2), start = cand
         m = pts.size
         lo, hi = self.lo[pts], self.hi[pts]
-        z = np.clip(0.0, lo, hi) if zero_start else self.z_start[pts].copy()
+        if start >= 2:  # one of the further starts (a fraction of a_cap, of the zeta range)
+            fa, fz = _STARTS[start - 2]
+            a = fa * self.a_cap[pts]
+            z = lo + fz * (hi - lo)
+        else:
+            z = np.clip(0.0, lo, hi) if start else self.z_start[pts].copy()
+            # start at the first row's root; a vertex at the smaller root of its two rows
+            a = self._root(r1, pts)
+            if k2 == _ROW:
+                a = np.fmin(a, self._root(r2, pts))
+            a = np.where(np.isfinite(a) & (a > 0), a, self.a_small[pts])
         z = lo.copy() if k2 == _ZLO else hi.copy() if k2 == _ZHI else z
-        # start at the first row's root; a vertex at the smaller root of its two rows
-        a = self._root(r1, pts)
-        if k2 == _ROW:
-            a = np.fmin(a, self._root(r2, pts))
-        a = np.where(np.isfinite(a) & (a > 0), a, self.a_small[pts])
         spec = (np.full(m, k1), np.full(m, r1)), (np.full(m, k2), np.full(m, r2))
         a, z, conv, out = _newton(self.kernel, spec, a, z, self.p[pts], lo, hi)
-        mult_ok, mu_b = _multipliers(out, spec, lo, hi)
+        kn = self.kernel
+        mult_ok, mu_b, lam = _multipliers(kn, out, spec, lo, hi)
         with np.errstate(invalid="ignore"):
-            inside = np.all(out[:, _OFF_D : _OFF_D + 2] >= 0.0, axis=1)
+            inside = np.all(out[:, kn.off_d : kn.off_d + 2] >= -_FEAS, axis=1)
         res["a"][pts], res["z"][pts] = a, z
         res["kkt"][pts] = conv & mult_ok & inside & (a > 0)
-        res["mu"][pts] = mu_b
-        res["c"][pts] = out[:, _OFF_C : _OFF_C + _NC]
-        res["f"][pts] = out[:, _OFF_F]
+        res["mu"][pts], res["lam"][pts] = mu_b, lam
+        res["c"][pts] = out[:, kn.off_c : kn.off_c + kn.nc]
+        res["f"][pts] = out[:, kn.off_f]
 
-    def best(self, pts, rows, bounds):
-        """The best KKT candidate of the relaxation (rows, bounds) at each point."""
+    def best(self, pts, rows, bounds, more_starts: bool = False):
+        """The best KKT candidate of the relaxation (rows, bounds) at each point.
+
+        ``more_starts`` adds every candidate from each of :data:`_STARTS` too.
+        """
         cands = candidates(rows, bounds, self.kernel.stationary)
+        if more_starts:
+            cands += [(c[0], c[1], 2 + i) for c in cands for i in range(len(_STARTS))]
         sols = [self.candidate(c, pts) for c in cands]
         lo, hi = self.lo[pts], self.hi[pts]
         obj = np.full((len(cands), pts.size), np.inf)
@@ -329,7 +366,9 @@ class _Block:
             obj[i] = np.where(ok, r["f"], np.inf)
         k, found = _best(obj)
         col = np.arange(pts.size)
-        pick = {key: np.stack([r[key] for r in sols])[k, col] for key in ("a", "z", "mu", "c")}
+        pick = {
+            key: np.stack([r[key] for r in sols])[k, col] for key in ("a", "z", "mu", "lam", "c")
+        }
         return cands, k, found, pick
 
 
@@ -348,74 +387,118 @@ def _solve_block(kernel, p, lo, hi):
     bound (then it is the optimum: a relaxation's feasible set contains the problem's) or
     everything is in.
     """
-    n = p.shape[0]
+    n, nc = p.shape[0], kernel.nc
+    bounds_bit, adhesion, wider, every = _masks(nc)
     block = _Block(kernel, p, lo, hi)
     res_a, res_z = np.full(n, np.nan), np.full(n, np.nan)
     res_k, res_mu = np.full(n, -1), np.zeros(n)
-    res_c = np.full((n, _NC), np.nan)
-    done = np.zeros(n, bool)
-    index = {c: i for i, c in enumerate(candidates())}
+    res_c = np.full((n, nc), np.nan)
+    res_bind = np.zeros((n, nc), bool)
+    res_infeasible = np.zeros(n, np.int64)
+    had_kkt = np.zeros(n, bool)
+    limit_bits = sum(1 << j for j, name in enumerate(kernel.limit_of) if name)
+    all_cands = candidates(tuple(range(nc)))
+    index = {c[:2]: i for i, c in reversed(list(enumerate(all_cands)))}
+    # per candidate its two equations' rows (-1 for stationarity's second and a zeta bound)
+    eq_rows = np.array([[c[0][1], c[1][1] if c[1][0] == _ROW else -1] for c in all_cands])
     rows_of = np.full(n, _FIRST)
     pending = np.arange(n)
+    bits = 1 << np.arange(nc, dtype=np.int64)
     while pending.size:
         grow = []
         for mask in np.unique(rows_of[pending]):
             pts = pending[rows_of[pending] == mask]
-            rows = tuple(r for r in range(_NC) if mask >> r & 1)
-            cands, k, found, pick = block.best(pts, rows, bool(mask >> _BOUNDS & 1))
+            rows = tuple(r for r in range(nc) if mask >> r & 1)
+            bounded = bool(mask >> bounds_bit & 1)
+            cands, k, found, pick = block.best(pts, rows, bounded)
+            kk = np.array([index[cands[j][:2]] for j in k], int)
+            # a relaxation may count as empty where a smaller one had a feasible KKT point
+            # (the tyre's set is not empty or thin there: the machine limits emptied it)
+            had_kkt[pts] |= found
+            certify = mask & wider == wider and mask & limit_bits
+            if certify and not found.all():
+                # before a relaxation counts as empty: its candidates from further starts
+                nf = ~found
+                c2, k2, f2, p2 = block.best(pts[nf], rows, bounded, more_starts=True)
+                kk[nf] = [index[c2[j][:2]] for j in k2]
+                found[nf] = f2
+                for key in pick:
+                    pick[key][nf] = p2[key]
             c, zk = pick["c"], pick["z"]
             with np.errstate(invalid="ignore"):
-                violated = ~(c >= -_FEAS) @ (1 << np.arange(_NC))  # NaN: outside a circle
+                violated = ~(c >= -_FEAS) @ bits  # NaN: outside a circle
             outside = (zk < lo[pts] - 1e-12) | (zk > hi[pts] + 1e-12)
-            violated = violated | np.where(outside, 1 << _BOUNDS, 0)
+            violated = violated | np.where(outside, 1 << bounds_bit, 0)
             ok = found & (violated == 0)
             i = pts[ok]
             res_a[i], res_z[i], res_mu[i] = pick["a"][ok], zk[ok], pick["mu"][ok]
-            res_k[i] = [index[cands[kk]] for kk in k[ok]]
+            kk = kk[ok]
+            res_k[i] = kk
             res_c[i] = c[ok]
-            done[i] = True
+            lam = pick["lam"][ok]
+            for e in (0, 1):
+                row = eq_rows[kk, e] if kk.size else np.zeros(0, int)
+                hit = (row >= 0) & (lam[:, e] > _ACTIVE)
+                res_bind[i[hit], row[hit]] = True
             # nothing found: on to the adhesion rows and bounds, the circles and the radius,
             # then everything; with everything in and still nothing it stays uncertified
-            fallback = next((m | mask for m in (_ADHESION, _WIDER) if m | mask != mask), _EVERY)
-            more = ~ok & (mask != _EVERY)
+            fallback = next((m | mask for m in (adhesion, wider) if m | mask != mask), every)
+            more = ~ok & (mask != every)
+            if certify:
+                # a compact relaxation (the tyre rows, the radius, the zeta bounds, the front
+                # circles: the rows' domain) with a machine limit and no feasible KKT point:
+                # no point of it, hence of the problem, is feasible (the machines cannot
+                # deliver the condition)
+                none = ~found & had_kkt[pts]
+                res_infeasible[pts[none]] = mask
+                more &= found
             rows_of[pts[more]] = np.where(found[more], mask | violated[more], fallback)
             grow.append(pts[more])
         pending = np.concatenate(grow) if grow else np.zeros(0, int)
-    return res_a, res_z, done, res_k, res_mu, res_c
+    return res_a, res_z, res_k >= 0, res_k, res_mu, res_c, res_bind, res_infeasible
 
 
-def solve_fast(problem, speed_mps, ax_mps2, mu, mass_kg, zeta_lo, zeta_hi) -> FastSolution:
+def solve_fast(
+    problem, speed_mps, ax_mps2, mu, mass_kg, zeta_lo, zeta_hi, turn=1.0
+) -> FastSolution:
     """Solve the max-a_y problem at n points by candidate active sets (left-turn frame).
 
     Parameters
     ----------
     problem : CorneringProblem
-        A friction-circle problem (see :func:`covers`).
+        A friction-circle problem (see :func:`covers`); with machine limits its smooth limit
+        rows are rows of the enumeration.
     speed_mps, ax_mps2, mu, mass_kg : ndarray
         The conditions (n,): v [m/s], a_x [m/s^2], mu_p [-], m [kg]; points should pass the
         straight-driving screen (others are simply not certified).
     zeta_lo, zeta_hi : ndarray
         zeta bounds of each point in the left-turn frame [-] (equal: fixed zeta).
+    turn : float or ndarray
+        +1 (left) or -1 (right) per point: the machine limits are not mirror-symmetric.
 
     Returns
     -------
     FastSolution
         a_y*, zeta*, and per point whether it is certified; uncertified points are NaN.
     """
-    k = kernel(problem)
-    p = np.column_stack([np.asarray(a, float) for a in (speed_mps, ax_mps2, mu, mass_kg)])
-    lo = np.asarray(zeta_lo, float) + np.zeros(p.shape[0])
-    hi = np.asarray(zeta_hi, float) + np.zeros(p.shape[0])
-    n = p.shape[0]
+    kn = kernel(problem)
+    n = np.size(speed_mps)
+    cols = (speed_mps, ax_mps2, mu, mass_kg, turn)
+    p = np.column_stack([np.asarray(a, float) + np.zeros(n) for a in cols])
+    lo = np.asarray(zeta_lo, float) + np.zeros(n)
+    hi = np.asarray(zeta_hi, float) + np.zeros(n)
     parts = [
-        _solve_block(k, p[s : s + _CHUNK], lo[s : s + _CHUNK], hi[s : s + _CHUNK])
+        _solve_block(kn, p[s : s + _CHUNK], lo[s : s + _CHUNK], hi[s : s + _CHUNK])
         for s in range(0, n, _CHUNK)
     ]
     if not parts:
         e = np.zeros(0)
-        return FastSolution(
-            e, e, e.astype(bool), e.astype(bool), e.astype(int), np.zeros((0, _NC), bool)
-        )
-    a, z, done, k, mu_b, c = (np.concatenate([q[i] for q in parts]) for i in range(6))
+        c0 = np.zeros((0, kn.nc))
+        parts = [(e, e, e > 0, e.astype(int), e, c0, c0 > 0, e.astype(np.int64))]
+    a, z, done, k, mu_b, c, bind, infeasible = (
+        np.concatenate([q[i] for q in parts]) for i in range(8)
+    )
     limited = done & (lo < hi) & (mu_b > _ACTIVE)
-    return FastSolution(a, z, done, limited, k, np.abs(c) <= _FEAS)
+    return FastSolution(
+        a, z, done, limited, k, np.abs(c) <= _FEAS, bind, infeasible, kn.rows, kn.limit_of
+    )

@@ -23,20 +23,18 @@ import casadi as ca
 import numpy as np
 
 __all__ = [
-    "ROWS",
-    "NOUT",
-    "OFF_C",
-    "OFF_J",
-    "OFF_D",
-    "OFF_F",
+    "BASE_ROWS",
     "Kernel",
     "reduced_rows",
     "kernel",
     "stationary_rows",
 ]
 
-#: The reduced rows (problem row names), in the order of ``c``.
-ROWS = (
+#: The reduced rows every kernel has (problem row names), first in ``c``; the front circles
+#: at y = 0 (the wheel's longitudinal force alone within mu F_z) are the last two. The
+#: problem's smooth machine-limit rows follow, one per finite side (``<row>_upper``,
+#: ``<row>_lower``: upper - e >= 0, e - lower >= 0, scaled).
+BASE_ROWS = (
     "front_lateral_adhesion",
     "rear_lateral_adhesion",
     "wheel_lift_front_left",
@@ -44,24 +42,71 @@ ROWS = (
     "wheel_lift_rear_left",
     "wheel_lift_rear_right",
     "turn_radius_below_wheelbase",
-    # the front circles at y = 0: the wheel's longitudinal force alone within mu F_z
     "friction_circle_front_left",
     "friction_circle_front_right",
 )
-NC = len(ROWS)
-# kernel outputs per point: c, dc/da, dc/dz, d2c/da2, d2c/dadz, d2c/dz2 (NC each), the front
-# circles' arguments (2), then f, df/da, df/dz, d2f/da2, d2f/dadz, d2f/dz2
-OFF_C, OFF_J, OFF_D = 0, NC, 6 * NC
-OFF_F = OFF_D + 2
-NOUT = OFF_F + 6
+NP = 5  # kernel parameters per point: v, a_x, mu, m, turn (+1 left, -1 right)
+# CasADi operations whose derivative jumps: a limit row built from them is no smooth row of
+# the KKT enumeration (it stays a check after the solve, see Kernel.unchecked)
+_NONSMOOTH_OPS = {
+    getattr(ca, name)
+    for name in (
+        "OP_FMIN",
+        "OP_FMAX",
+        "OP_FABS",
+        "OP_SIGN",
+        "OP_COPYSIGN",
+        "OP_IF_ELSE_ZERO",
+        "OP_FLOOR",
+        "OP_CEIL",
+        "OP_FMOD",
+        "OP_LT",
+        "OP_LE",
+        "OP_EQ",
+        "OP_NE",
+        "OP_NOT",
+        "OP_AND",
+        "OP_OR",
+    )
+    if hasattr(ca, name)
+}
+
+
+def layout(nc: int) -> dict:
+    """Offsets of the kernel outputs per point for ``nc`` rows.
+
+    Per point: c, dc/da, dc/dz, d2c/da2, d2c/dadz, d2c/dz2 (nc each), the front circles'
+    arguments (2), then f, df/da, df/dz, d2f/da2, d2f/dadz, d2f/dz2.
+
+    Parameters
+    ----------
+    nc : int
+        Number of rows of c.
+
+    Returns
+    -------
+    dict
+        ``off_c``, ``off_j``, ``off_d``, ``off_f`` and ``nout``.
+    """
+    off_d = 6 * nc
+    return dict(off_c=0, off_j=nc, off_d=off_d, off_f=off_d + 2, nout=off_d + 8)
+
 
 _DRIVER = r"""
 #include <math.h>
 #define NC %(nc)d
 #define NOUT %(nout)d
 #define OFF_F %(off_f)d
+#define NP %(np)d
 
 static casadi_real w_[%(w)d + 1]; static casadi_int iw_[%(iw)d + 1];
+#define NB %(nb)d
+typedef int (*row_fn)(const casadi_real**, casadi_real**, casadi_int*, casadi_real*, int);
+/* the base rows together (row b at 6 b: c, c_a, c_z, c_aa, c_az, c_zz; then the objective's
+   six at 6 NB), and per machine-limit row j its six then the objective's six (at
+   ROW_FULL[j - NB]); with and without Hessians */
+static row_fn ROW_FULL[NC - NB + 1] = {%(full)s};
+static row_fn ROW_LIGHT[NC - NB + 1] = {%(light)s};
 
 /* one point's outputs; without second derivatives (zeros there) unless "second" */
 static int eval1(const double* xr, const double* p, double* o, int second) {
@@ -73,20 +118,49 @@ static int eval1(const double* xr, const double* p, double* o, int second) {
 
 int mltd_corner_fast_many(long n, const double* xr, const double* p, double* out, int second) {
   long i;
-  for (i = 0; i < n; ++i) if (eval1(xr + 2 * i, p + 4 * i, out + NOUT * i, second)) return 1;
+  for (i = 0; i < n; ++i) if (eval1(xr + 2 * i, p + NP * i, out + NOUT * i, second)) return 1;
   return 0;
 }
 
-/* one KKT equation: 0 row j at its bound, 1 stationarity of row j alone, 2/3 zeta at lo/hi */
-static void equation(const double* o, int kind, int j, double z, double lo, double hi,
-                     double* r, double* ga, double* gz) {
-  if (kind == 0) { *r = o[j]; *ga = o[NC + j]; *gz = o[2 * NC + j]; return; }
+static int call(row_fn fn, const double* xr, const double* p, double* o) {
+  const casadi_real* arg[%(arg)d + 1]; casadi_real* res[%(res)d + 1];
+  arg[0] = xr; arg[1] = p; res[0] = o;
+  return fn(arg, res, iw_, w_, 0);
+}
+
+/* row j's six values into o6 and the objective's into of; "base" caches the base rows'
+   evaluation at this iterate (*have_base) */
+static int eval_row(int j, const double* xr, const double* p, int second, double* base,
+                    int* have_base, double* o6, double* of) {
+  int k;
+  double lim[12];
+  if (j < NB) {
+    if (!*have_base) {
+      if (call(second ? mltd_corner_base : mltd_corner_base_light, xr, p, base)) return 1;
+      *have_base = 1;
+    }
+    for (k = 0; k < 6; ++k) { o6[k] = base[6 * j + k]; of[k] = base[6 * NB + k]; }
+    return 0;
+  }
+  if (call((second ? ROW_FULL : ROW_LIGHT)[j - NB], xr, p, lim)) return 1;
+  for (k = 0; k < 6; ++k) { o6[k] = lim[k]; of[k] = lim[6 + k]; }
+  return 0;
+}
+
+/* every row's value, the circles' arguments and f (no derivatives) */
+static int eval_values(const double* xr, const double* p, double* v) {
+  return call(mltd_corner_values, xr, p, v);
+}
+
+/* one KKT equation from its row's outputs o (and the objective's of): 0 row at its bound,
+   1 stationarity of the row alone (grad f parallel to grad c), 2/3 zeta at lo/hi */
+static void equation(const double* o, const double* of, int kind, double z, double lo,
+                     double hi, double* r, double* ga, double* gz) {
+  if (kind == 0) { *r = o[0]; *ga = o[1]; *gz = o[2]; return; }
   if (kind == 1) {
-    double ca = o[NC + j], cz = o[2 * NC + j];
-    double haa = o[3 * NC + j], haz = o[4 * NC + j], hzz = o[5 * NC + j];
-    double fa = o[OFF_F + 1], fz = o[OFF_F + 2];
-    double faa = o[OFF_F + 3], faz = o[OFF_F + 4], fzz = o[OFF_F + 5];
-    *r = fa * cz - fz * ca; /* grad f parallel to grad c */
+    double ca = o[1], cz = o[2], haa = o[3], haz = o[4], hzz = o[5];
+    double fa = of[1], fz = of[2], faa = of[3], faz = of[4], fzz = of[5];
+    *r = fa * cz - fz * ca;
     *ga = faa * cz + fa * haz - faz * ca - fz * haa;
     *gz = faz * cz + fa * hzz - fzz * ca - fz * haz;
     return;
@@ -95,33 +169,42 @@ static void equation(const double* o, int kind, int j, double z, double lo, doub
 }
 
 /* Newton per point on two equations spec[4i..4i+3] = (kind1, row1, kind2, row2); az holds
-   the start and returns the last evaluated iterate, out its kernel outputs, conv the number
-   of iterations, > 0 where the step or the residual vanished, < 0 where not. A step leaving
-   the rows' domain (NaN) or reaching a_y <= 0 is halved back from the last good iterate;
-   one leaving zeta in [lo - 1, hi + 1] or a_y above a_max ends the point's iteration. */
+   the start and returns the last good iterate, conv the number of iterations, > 0 where
+   the step or the residual vanished, < 0 where not. Each iteration evaluates only the
+   equations' rows and the objective; out gets, at the last good iterate, every row's value,
+   the circles' arguments and f (from one evaluation without derivatives), and the
+   derivatives of the equations' rows and of f (NaN for the other rows' derivatives). A step
+   leaving the rows' domain (NaN) or reaching a_y <= 0 is halved back from the last good
+   iterate; one leaving zeta in [lo - 1, hi + 1] or a_y above a_max ends the iteration. */
 int mltd_corner_fast_newton(long n, const double* p, const int* spec, const double* lohi,
                             double* az, double* out, int* conv, int max_iter,
                             double a_max) {
   long i; int it, k;
-  double o[NOUT];
+  double o1[6], o2[6], of[6], g1[6], g2[6], gf[6], vals[NC + 3], base[6 * NB + 6];
   for (i = 0; i < n; ++i) {
     double a = az[2 * i], z = az[2 * i + 1], ag = NAN, zg = NAN, sa = 0.0, sz = 0.0;
     double lo = lohi[2 * i], hi = lohi[2 * i + 1];
     const int* s = spec + 4 * i;
+    const double* pi = p + NP * i;
     double* oi = out + NOUT * i;
+    int second = s[0] == 1 || s[2] == 1, two_rows = s[2] <= 1 && s[3] != s[1];
     conv[i] = 0;
     for (k = 0; k < NOUT; ++k) oi[k] = NAN;
     for (it = 0; it < max_iter; ++it) {
       double xr[2] = {a, z}, r1, g1a, g1z, r2, g2a, g2z, det, da, dz, res, sc;
-      if (eval1(xr, p + 4 * i, o, s[0] == 1 || s[2] == 1)) return 1;
-      equation(o, s[0], s[1], z, lo, hi, &r1, &g1a, &g1z);
-      equation(o, s[2], s[3], z, lo, hi, &r2, &g2a, &g2z);
-      if (!(isfinite(r1) && isfinite(r2) && isfinite(g1a + g1z + g2a + g2z)) || !(a > 0)) {
-        if (isnan(ag)) break;
+      int have_base = 0;
+      if (eval_row(s[1], xr, pi, second, base, &have_base, o1, of)) return 1;
+      if (two_rows) {
+        if (eval_row(s[3], xr, pi, second, base, &have_base, o2, of)) return 1;
+      } else for (k = 0; k < 6; ++k) o2[k] = o1[k];
+      equation(o1, of, s[0], z, lo, hi, &r1, &g1a, &g1z);
+      equation(o2, of, s[2], z, lo, hi, &r2, &g2a, &g2z);
+      if (!(isfinite(r1) && isfinite(r2) && isfinite(g1a + g1z + g2a + g2z))) {
+        if (isnan(ag) || (fabs(sa) < 1e-6 * (1.0 + ag) && fabs(sz) < 1e-9)) break;
         sa *= 0.5; sz *= 0.5; a = ag + sa; z = zg + sz;
         continue;
       }
-      for (k = 0; k < NOUT; ++k) oi[k] = o[k];
+      for (k = 0; k < 6; ++k) { g1[k] = o1[k]; g2[k] = o2[k]; gf[k] = of[k]; }
       ag = a; zg = z;
       det = g1a * g2z - g1z * g2a;
       da = -(r1 * g2z - r2 * g1z) / det;
@@ -131,34 +214,66 @@ int mltd_corner_fast_newton(long n, const double* p, const int* spec, const doub
         conv[i] = it + 1; break;
       }
       if (!(isfinite(da) && isfinite(dz))) break;
-      sc = fmin(1.0, fmin(2.0 / (fabs(da) + 1e-300), 0.25 / (fabs(dz) + 1e-300)));
-      sa = sc * da; sz = sc * dz; a += sa; z += sz;
+      sc = fmin(1.0, fmin(fmax(2.0, a) / (fabs(da) + 1e-300), 0.25 / (fabs(dz) + 1e-300)));
+      sa = sc * da; sz = sc * dz;
+      if (a + sa <= 0.0) { /* towards a_y = 0: a tenth of the way left at most */
+        if (a < 1e-6) break; /* no root with a_y > 0 in reach */
+        sc = 0.9 * a / -sa; sa *= sc; sz *= sc;
+      }
+      a += sa; z += sz;
       if (z < lo - 1.0 || z > hi + 1.0 || a > a_max) break; /* no root in reach */
     }
     if (!conv[i]) conv[i] = -(it + 1);
     az[2 * i] = ag; az[2 * i + 1] = zg;
+    if (isnan(ag)) continue;
+    {
+      double xr[2] = {ag, zg};
+      if (eval_values(xr, pi, vals)) return 1;
+      for (k = 0; k < NC; ++k) oi[k] = vals[k];
+      oi[OFF_F - 2] = vals[NC]; oi[OFF_F - 1] = vals[NC + 1];
+      for (k = 0; k < 6; ++k) oi[OFF_F + k] = gf[k];
+      oi[OFF_F] = vals[NC + 2];
+      oi[NC + s[1]] = g1[1]; oi[2 * NC + s[1]] = g1[2];
+      if (s[2] <= 1) { oi[NC + s[3]] = g2[1]; oi[2 * NC + s[3]] = g2[2]; }
+    }
   }
   return 0;
 }
 """
 
 
-def reduced_rows(problem):
+def _smooth(expr, x, p) -> bool:
+    """Whether an SX expression of (x, p) is built from smooth operations only."""
+    fn = ca.Function("row", [x, p], [expr])
+    return not any(fn.instruction_id(k) in _NONSMOOTH_OPS for k in range(fn.n_instructions()))
+
+
+def reduced_rows(problem, clamp: bool = False):
     """The reduced rows c(a_y, zeta; p) and the front circles' arguments, as CasADi SX.
 
     Where the front row binds, each front capacity y sits on its friction circle, y = w
     sqrt(circle row at y = 0); elsewhere that y is as good as any. The rows are the problem's
-    own expressions with that y substituted (no second copy of the model).
+    own expressions with that y substituted (no second copy of the model). The machine-limit
+    rows (:meth:`~.problem.CorneringProblem.limit_rows_unclamped`: the NLP's rows without
+    the turn geometry's clamp of a_y, equal where the turn-radius row holds) follow, each
+    finite side a row of its own; a limit row with a non-smooth operation (min, max, abs,
+    a branch) is left out and named in ``unchecked`` (it is checked after the solve).
 
     Parameters
     ----------
     problem : CorneringProblem
-        A friction-circle problem (its expressions x, p, f, g).
+        A friction-circle problem (its expressions x, p, f, g and its limit rows).
+    clamp : bool
+        y = w sqrt(max(d, 0)): the rows stay finite where a front circle's argument is a
+        rounding error below 0 (a vertex on a front circle; used for the values after Newton,
+        whose feasibility test allows -1e-9 there).
 
     Returns
     -------
     tuple
-        (xr = (a_y, zeta), p, c (:data:`ROWS`), circle arguments d (2), f) as SX.
+        (xr = (a_y, zeta), p, c, circle arguments d (2), f) as SX, the row names of c, for
+        each row of c the name of its machine-limit row (``""`` for the base rows), and the
+        names of the limit rows left out.
     """
     x, p, g, f = problem._x, problem._p, problem._g, problem._f
     names = problem.constraint_names
@@ -167,37 +282,100 @@ def reduced_rows(problem):
     circles = [names.index(f"friction_circle_front_{side}") for side in ("left", "right")]
     g0 = ca.substitute(g, y, ca.DM.zeros(2))
     d = ca.vertcat(*[g0[i] for i in circles])
-    gr = ca.substitute(g, y, w * ca.sqrt(d))
-    c = ca.vertcat(*[gr[names.index(r)] for r in ROWS[:-2]], d)
-    return x[0:2], p, c, d, ca.substitute(f, y, ca.DM.zeros(2))
+    y_on = w * ca.sqrt(ca.fmax(d, 0.0) if clamp else d)
+    gr = ca.substitute(g, y, y_on)
+    rows = [gr[names.index(r)] for r in BASE_ROWS[:-2]] + [d[0], d[1]]
+    row_names, limit_of, unchecked = list(BASE_ROWS), [""] * len(BASE_ROWS), []
+    for row in problem.limit_rows_unclamped():
+        e, lo, hi = row.scaled()
+        e = ca.substitute(e, y, y_on)
+        if not _smooth(e, x, p):
+            unchecked.append(row.name)
+            continue
+        for side, bound, val in (("upper", hi, hi - e), ("lower", lo, e - lo)):
+            if np.isfinite(bound):
+                rows.append(val)
+                row_names.append(f"{row.name}_{side}")
+                limit_of.append(row.name)
+    c = ca.vertcat(*rows)
+    return (
+        x[0:2],
+        p,
+        c,
+        d,
+        ca.substitute(f, y, ca.DM.zeros(2)),
+        tuple(row_names),
+        tuple(limit_of),
+        tuple(unchecked),
+    )
 
 
-@lru_cache(maxsize=8)
-def _kernel_functions(veh, steer: bool) -> tuple[ca.Function, ca.Function]:
-    """The kernel with second derivatives (for stationarity) and without (zeros there)."""
+def _problem(veh, steer: bool, drivetrain):
+    """The cornering problem the kernel of (vehicle, steer, drivetrain or None) is built from."""
     from mltd_opt.analysis.cornering.problem import CorneringProblem
 
-    xr, p, c, d, f = reduced_rows(CorneringProblem(veh, steer_in_yaw_moment=steer))
+    return CorneringProblem(
+        veh,
+        steer_in_yaw_moment=steer,
+        drivetrain=drivetrain,
+        machine_limits=drivetrain is not None,
+    )
+
+
+@lru_cache(maxsize=16)
+def _expressions(veh, steer: bool, drivetrain, clamp: bool = False):
+    """:func:`reduced_rows` of the problem of (vehicle, steer, drivetrain or None), cached."""
+    return reduced_rows(_problem(veh, steer, drivetrain), clamp)
+
+
+def _kernel_functions(veh, steer: bool, drivetrain) -> list[ca.Function]:
+    """The kernel's generated functions (see :func:`_source` for their roles)."""
+    xr, p, c, d, f, *_ = _expressions(veh, steer, drivetrain)
+    xr2, p2, c2, *_ = _expressions(veh, steer, drivetrain, True)
+    c_clamped = ca.substitute(c2, ca.vertcat(xr2, p2), ca.vertcat(xr, p))
+    nc = c.numel()
     jac = ca.jacobian(c, xr)
-    hes = [ca.hessian(c[j], xr)[0] for j in range(NC)]
+    hes = [ca.hessian(c[j], xr)[0] for j in range(nc)]
     hf = ca.hessian(f, xr)[0]
 
     def outputs(second: bool):
         h = [ca.vertcat(*[x[i, k] for x in hes]) for i, k in ((0, 0), (0, 1), (1, 1))]
         hf_ = ca.vertcat(hf[0, 0], hf[0, 1], hf[1, 1])
         if not second:
-            h, hf_ = [ca.DM.zeros(NC) for _ in h], ca.DM.zeros(3)
+            h, hf_ = [ca.DM.zeros(nc) for _ in h], ca.DM.zeros(3)
         out = ca.vertcat(c, jac[:, 0], jac[:, 1], *h, d, f, ca.gradient(f, xr), hf_)
         return ca.densify(out)
 
-    return (
+    def six(e, second: bool):
+        """(e, e_a, e_z, e_aa, e_az, e_zz) of one row or the objective."""
+        g = ca.gradient(e, xr)
+        h = ca.hessian(e, xr)[0] if second else ca.DM.zeros(2, 2)
+        return ca.vertcat(e, g, h[0, 0], h[0, 1], h[1, 1])
+
+    def group(rows, second: bool):
+        return ca.densify(ca.vertcat(*[six(e, second) for e in rows], six(f, second)))
+
+    nb = len(BASE_ROWS)
+    base = [c[j] for j in range(nb)]
+    limits = [c[j] for j in range(nb, nc)]
+    return [
         ca.Function("mltd_corner_fast", [xr, p], [outputs(True)]),
         ca.Function("mltd_corner_fast_light", [xr, p], [outputs(False)]),
-    )
+        ca.Function("mltd_corner_values", [xr, p], [ca.densify(ca.vertcat(c_clamped, d, f))]),
+        ca.Function("mltd_corner_base", [xr, p], [group(base, True)]),
+        ca.Function("mltd_corner_base_light", [xr, p], [group(base, False)]),
+        *[
+            ca.Function(f"mltd_corner_r{j}", [xr, p], [group([e], True)])
+            for j, e in enumerate(limits)
+        ],
+        *[
+            ca.Function(f"mltd_corner_l{j}", [xr, p], [group([e], False)])
+            for j, e in enumerate(limits)
+        ],
+    ]
 
 
-@lru_cache(maxsize=8)
-def stationary_rows(veh, steer: bool) -> tuple[int, ...]:
+def stationary_rows(veh, steer: bool, drivetrain=None) -> tuple[int, ...]:
     """The rows that can bind alone with zeta free: curved in zeta, or independent of it.
 
     A row affine in zeta with a non-zero slope has no stationary point in zeta (the 1e-9
@@ -210,18 +388,18 @@ def stationary_rows(veh, steer: bool) -> tuple[int, ...]:
         The car.
     steer : bool
         ``steer_in_yaw_moment`` of the problem.
+    drivetrain : Drivetrain, optional
+        The drivetrain whose machine-limit rows join (default none).
 
     Returns
     -------
     tuple of int
-        Indices into :data:`ROWS`.
+        Indices into the kernel's rows.
     """
-    from mltd_opt.analysis.cornering.problem import CorneringProblem
-
-    xr, _, c, _, _ = reduced_rows(CorneringProblem(veh, steer_in_yaw_moment=steer))
+    xr, _, c, *_ = _expressions(veh, steer, drivetrain)
     z = xr[1]
     out = []
-    for j in range(NC):
+    for j in range(c.numel()):
         slope = ca.jacobian(c[j], z)
         if ca.depends_on(slope, z) or not ca.depends_on(c[j], z):
             out.append(j)
@@ -233,21 +411,34 @@ def _cache_dir() -> Path:
     return Path(base) / "mltd_opt" / "fast_kernels"
 
 
-def _source(full: ca.Function, light: ca.Function) -> str:
+def _source(functions: list[ca.Function], nc: int) -> str:
+    """C source of the kernel: the generated functions, then the driver.
+
+    The functions: all outputs with and without second derivatives (evaluation over points),
+    every row's value, the circles' arguments and f (after Newton), the base rows together
+    and each machine-limit row alone, with the objective, values and derivatives with and
+    without Hessians (Newton's iterations evaluate only the groups of their two rows).
+    """
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator("mltd_corner_fast.c", {"with_header": False})
-        cg.add(full)
-        cg.add(light)
+        for fn in functions:
+            cg.add(fn)
         cg.generate(tmp + os.sep)
         src = (Path(tmp) / "mltd_corner_fast.c").read_text()
+    lay = layout(nc)
     sizes = dict(
-        w=max(full.sz_w(), light.sz_w()),
-        iw=max(full.sz_iw(), light.sz_iw()),
-        arg=max(full.sz_arg(), light.sz_arg()),
-        res=max(full.sz_res(), light.sz_res()),
-        nc=NC,
-        nout=NOUT,
-        off_f=OFF_F,
+        w=max(fn.sz_w() for fn in functions),
+        iw=max(fn.sz_iw() for fn in functions),
+        arg=max(fn.sz_arg() for fn in functions),
+        res=max(fn.sz_res() for fn in functions),
+        nc=nc,
+        nout=lay["nout"],
+        off_f=lay["off_f"],
+        np=NP,
+        nb=len(BASE_ROWS),
+        # a machine-limit row's functions (a dummy where there is none)
+        full=", ".join([f"mltd_corner_r{j}" for j in range(nc - len(BASE_ROWS))] or ["0"]),
+        light=", ".join([f"mltd_corner_l{j}" for j in range(nc - len(BASE_ROWS))] or ["0"]),
     )
     return src + _DRIVER % sizes
 
@@ -278,7 +469,7 @@ _IP = ctypes.POINTER(ctypes.c_int)
 
 
 class Kernel:
-    """The compiled reduced rows of one vehicle: evaluation and Newton over arrays of points.
+    """The compiled reduced rows of one problem: evaluation and Newton over arrays of points.
 
     Parameters
     ----------
@@ -286,9 +477,26 @@ class Kernel:
         The loaded library.
     gravity_mps2, wheelbase_m : float
         g [m/s^2] and the wheelbase L [m] of the vehicle.
+    rows : tuple of str
+        Names of the rows of c (:data:`BASE_ROWS`, then the machine-limit sides).
+    limit_of : tuple of str, optional
+        Per row of c its machine-limit row's name (``""`` for the base rows; default none).
+    unchecked : tuple of str
+        Machine-limit rows not in c (non-smooth): to be checked after the solve.
+    stationary : tuple of int
+        Rows that can bind alone with zeta free (:func:`stationary_rows`).
     """
 
-    def __init__(self, dll, gravity_mps2: float, wheelbase_m: float):
+    def __init__(
+        self,
+        dll,
+        gravity_mps2: float,
+        wheelbase_m: float,
+        rows=BASE_ROWS,
+        limit_of=None,
+        unchecked=(),
+        stationary=None,
+    ):
         self._many = dll.mltd_corner_fast_many
         self._many.argtypes = [ctypes.c_long, _DP, _DP, _DP, ctypes.c_int]
         self._newton = dll.mltd_corner_fast_newton
@@ -305,10 +513,15 @@ class Kernel:
         ]
         self.gravity = gravity_mps2
         self.wheelbase = wheelbase_m
+        limit_of = ("",) * len(rows) if limit_of is None else limit_of
+        self.rows, self.limit_of, self.unchecked = tuple(rows), tuple(limit_of), tuple(unchecked)
+        self.nc = len(self.rows)
+        lay = layout(self.nc)
+        self.off_c, self.off_j, self.off_d = lay["off_c"], lay["off_j"], lay["off_d"]
+        self.off_f, self.nout = lay["off_f"], lay["nout"]
         #: point evaluations so far (a work count independent of the machine's load)
         self.evaluations = 0
-        #: rows that can bind alone with zeta free (:func:`stationary_rows`)
-        self.stationary = tuple(range(NC))
+        self.stationary = tuple(range(self.nc)) if stationary is None else tuple(stationary)
 
     def __call__(self, a, z, p, second: bool = True):
         """Kernel outputs at the points.
@@ -318,19 +531,19 @@ class Kernel:
         a, z : ndarray
             a_y [m/s^2] and zeta [-] (n,).
         p : ndarray
-            Conditions (n, 4): v [m/s], a_x [m/s^2], mu [-], m [kg].
+            Conditions (n, 5): v [m/s], a_x [m/s^2], mu [-], m [kg], turn (+1 left, -1 right).
         second : bool
             With the second derivatives (else zeros there, about half the work).
 
         Returns
         -------
         ndarray
-            (n, NOUT) rows, derivatives, circle arguments and objective (NaN outside the
+            (n, nout) rows, derivatives, circle arguments and objective (NaN outside the
             circles' domain).
         """
         xr = np.ascontiguousarray(np.column_stack([a, z]), float)
         pc = np.ascontiguousarray(p, float)
-        out = np.empty((a.size, NOUT))
+        out = np.empty((a.size, self.nout))
         self.evaluations += a.size
         self._many(
             a.size,
@@ -351,7 +564,7 @@ class Kernel:
         a, z : ndarray
             Start (n,) [m/s^2], [-].
         p : ndarray
-            Conditions (n, 4).
+            Conditions (n, 5).
         lo, hi : ndarray
             zeta bounds (n,) [-].
         max_iter : int
@@ -367,7 +580,7 @@ class Kernel:
         sp = np.ascontiguousarray(spec, np.intc)
         lh = np.ascontiguousarray(np.column_stack([lo, hi]), float)
         pc = np.ascontiguousarray(p, float)
-        out = np.empty((n, NOUT))
+        out = np.empty((n, self.nout))
         conv = np.zeros(n, np.intc)
         self._newton(
             n,
@@ -385,26 +598,35 @@ class Kernel:
 
 
 @lru_cache(maxsize=8)
-def _load(veh, steer: bool):
-    lib = _library(_source(*_kernel_functions(veh, steer)))
+def _load(veh, steer: bool, drivetrain):
+    _, _, c, _, _, rows, limit_of, unchecked = _expressions(veh, steer, drivetrain)
+    lib = _library(_source(_kernel_functions(veh, steer, drivetrain), c.numel()))
     if lib is None:
         return None
-    k = Kernel(ctypes.CDLL(str(lib)), veh.gravity_mps2, veh.wheelbase_m)
-    k.stationary = stationary_rows(veh, steer)
-    return k
+    return Kernel(
+        ctypes.CDLL(str(lib)),
+        veh.gravity_mps2,
+        veh.wheelbase_m,
+        rows,
+        limit_of,
+        unchecked,
+        stationary_rows(veh, steer, drivetrain),
+    )
 
 
 def kernel(problem) -> Kernel | None:
-    """The compiled kernel of a problem's vehicle (built and cached once), or None.
+    """The compiled kernel of a problem (built and cached once), or None.
 
     Parameters
     ----------
     problem : CorneringProblem
-        The problem (its vehicle and ``steer_in_yaw_moment``).
+        The problem (its vehicle, ``steer_in_yaw_moment`` and, with machine limits, its
+        drivetrain, whose smooth limit rows join the kernel's rows).
 
     Returns
     -------
     Kernel or None
         None where no C compiler is found (then the fast solver does not apply).
     """
-    return _load(problem.vehicle, bool(problem.steer_in_yaw_moment))
+    dt = problem.drivetrain if problem.machine_limits else None
+    return _load(problem.vehicle, bool(problem.steer_in_yaw_moment), dt)

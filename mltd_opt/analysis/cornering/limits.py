@@ -26,7 +26,9 @@ _ACTIVE = 1e-8  # a multiplier above this marks its constraint, bound or row act
 _AT_BOUND = 1e-6  # [-] a zeta* or scaled row this close to a bound is at it
 
 
-def limit_rows_at(vm: Vehicle, drivetrain: Drivetrain, v, a_x, a_y, zeta, turn, f_trac):
+def limit_rows_at(
+    vm: Vehicle, drivetrain: Drivetrain, v, a_x, a_y, zeta, turn, f_trac, *, a_geometry=None
+):
     """The drivetrain's limit rows at one NLP point, in the physical frame of its turn.
 
     Parameters
@@ -44,14 +46,19 @@ def limit_rows_at(vm: Vehicle, drivetrain: Drivetrain, v, a_x, a_y, zeta, turn, 
         one and the physical zeta is -zeta).
     f_trac : casadi.SX or float
         Tractive force F_trac [N].
+    a_geometry : casadi.SX or float, optional
+        The a_y of the turn geometry [m/s^2]; default a_y kept in [1e-3, v^2/L] so the wheel
+        speeds stay finite at every iterate (non-smooth at both ends; the fast solver passes
+        a_y itself, equal on the turn-radius row's feasible side above 1e-3).
 
     Returns
     -------
     list of LimitRow
-        The rows. The geometry's a_y is kept in [1e-3, v^2/L] so the wheel speeds stay
-        finite at every iterate.
+        The rows.
     """
-    a_geo = mnp.fmax(mnp.fmin(a_y, v * v / vm.wheelbase_m), 1e-3)
+    if a_geometry is None:
+        a_geometry = mnp.fmax(mnp.fmin(a_y, v * v / vm.wheelbase_m), 1e-3)
+    a_geo = a_geometry
     geo = turn_geometry(vm, v, a_geo)
     left, right = (1.0 + turn) / 2.0, (1.0 - turn) / 2.0
     point = LimitPoint(

@@ -47,7 +47,7 @@ from mltd_opt.drivetrain.base import neutral_motor_torque
 from mltd_opt.status import Status, ipopt_succeeded
 from mltd_opt.tyre import FrictionCircle, NLPPoint, TyreModel
 from mltd_opt.tyre.friction_circle import ROW_NAMES as _FRICTION_CIRCLE_ROWS
-from mltd_opt.vehicle import cornering_state
+from mltd_opt.vehicle import cornering_state, road_loads
 
 __all__ = [
     "CorneringError",
@@ -578,6 +578,26 @@ class CorneringProblem:
             return ()
         g = self.violation(x, p)[1]
         return binding_rows(self.limit_names, g, self._lbg, self._ubg, lam_g)
+
+    def limit_rows_unclamped(self) -> list:
+        """The machine-limit rows over (x, p) with the turn geometry at a_y itself (SX).
+
+        The NLP's rows (:func:`~.limits.limit_rows_at`) keep the geometry's a_y in
+        [1e-3, v^2/L], a non-smooth clamp; on the turn-radius row's feasible side above
+        1e-3 these smooth rows are the same functions (the fast solver's kernel uses them).
+
+        Returns
+        -------
+        list of LimitRow
+            The rows (empty without machine limits).
+        """
+        if not self.machine_limits:
+            return []
+        a_y, zeta = self._x[0], self._x[1]
+        v, a_x, m, turn = self._p[0], self._p[1], self._p[3], self._p[4]
+        vm = dataclasses.replace(self.vehicle, mass_kg=m)
+        f_trac = road_loads(vm, v, a_x).tractive
+        return limit_rows_at(vm, self.drivetrain, v, a_x, a_y, zeta, turn, f_trac, a_geometry=a_y)
 
     def point_status(self, x, lam_g, lam_x, p, zeta_fixed=None) -> tuple[Status, str]:
         """``limited`` where the zeta bound or a machine limit binds at a solved point.

@@ -15,11 +15,12 @@ import dataclasses
 import numpy as np
 
 from mltd_opt.analysis.cornering.conditions import (
-    infeasibility_reason,
+    infeasibility_reasons,
     straight_feasible,
     turn_sign,
     validate_condition,
 )
+from mltd_opt.analysis.cornering.limits import limited_status
 from mltd_opt.analysis.cornering.problem import CorneringProblem, zeta_bound_status
 from mltd_opt.analysis.cornering.result import SweepResult
 from mltd_opt.status import Status, ipopt_succeeded
@@ -94,9 +95,13 @@ def sweep(
         raise ValueError(f"zeta = {zeta!r} out of range; valid range [-1, 1]")
     st = _State(n)
     screened = straight_feasible(problem.vehicle, v, ax, mu_, m, problem.tyre)
-    for i in np.flatnonzero(~screened):
-        why = infeasibility_reason(problem.vehicle, v[i], ax[i], mu_[i], m[i], problem.tyre)
-        st.status[i], st.reason[i] = Status.INFEASIBLE, f"{why} (screened, not solved)"
+    out = np.flatnonzero(~screened)
+    if out.size:
+        why = infeasibility_reasons(
+            problem.vehicle, v[out], ax[out], mu_[out], m[out], problem.tyre
+        )
+        st.status[out] = Status.INFEASIBLE
+        st.reason[out] = [f"{w} (screened, not solved)" for w in why.tolist()]
     todo = np.flatnonzero(screened)
     cond = (v, ax, mu_, m, sign, zf)
     if solver == "fast" and todo.size:
@@ -105,24 +110,29 @@ def sweep(
         z_hi = np.where(sign[todo] > 0, hi, -lo)
         if zf is not None:
             z_lo = z_hi = sign[todo] * zf[todo]
-        sol = fast.solve_fast(problem, v[todo], ax[todo], mu_[todo], m[todo], z_lo, z_hi)
-        if problem.machine_limits:
-            # The fast path solves the problem without machine limits, a relaxation: where its
-            # optimum keeps every limit it is the optimum with them; the rest go to Ipopt.
+        sol = fast.solve_fast(
+            problem, v[todo], ax[todo], mu_[todo], m[todo], z_lo, z_hi, sign[todo]
+        )
+        unchecked = fast.kernel(problem).unchecked
+        if unchecked:
+            # limit rows the kernel leaves out (non-smooth): the fast path solved a
+            # relaxation; where its optimum keeps them it is the optimum with them, the
+            # rest go to Ipopt
             sol = dataclasses.replace(
-                sol, certified=_within_machine_limits(problem, todo, cond, sol)
+                sol, certified=_within_machine_limits(problem, todo, cond, sol, unchecked)
             )
         done = todo[sol.certified]
         st.ay[done] = sol.ay_mps2[sol.certified]
         st.zeta[done] = sign[done] * sol.zeta[sol.certified]
         st.solver[done] = "fast"
-        why = zeta_bound_status(1.0, lo, problem.zeta_bounds)[1]  # the 'limited' reason
-        lim = sol.limited[sol.certified]
-        st.status[done] = np.where(lim, _as_object(Status.LIMITED), _as_object(Status.OK))
-        st.reason[done] = np.where(lim, why, "")
+        st.status[done], st.reason[done] = _fast_status(problem, sol)
+        none = sol.infeasible > 0
+        st.status[todo[none]] = Status.INFEASIBLE
+        st.reason[todo[none]] = _infeasible_reasons(sol, none)
+        st.solver[todo[none]] = "fast"
         if progress is not None:
-            progress(done.size)
-        todo = todo[~sol.certified]
+            progress(done.size + int(none.sum()))
+        todo = todo[~sol.certified & ~none]
         if cross_check > 0 and done.size:
             every = np.linspace(0, done.size - 1, min(cross_check, done.size)).astype(int)
             pick = done[np.unique(every)]
@@ -238,8 +248,49 @@ def _ipopt_points(problem, st, cond, todo, batch_size, progress):
             progress(good.size)
 
 
-def _within_machine_limits(problem, todo, cond, sol) -> np.ndarray:
-    """Mask of fast solutions that keep every machine-limit row of the problem (vectorised)."""
+def _fast_status(problem, sol):
+    """Status and reason of the certified fast points (the Ipopt path's wording).
+
+    ``limited`` where the zeta bound or a machine-limit row of the winning candidate has a
+    multiplier above 1e-8; the reason names them as :meth:`~.problem.CorneringProblem.
+    point_status` does (the zeta bound's, then ``machine limit binds: <rows>``).
+    """
+    cert = sol.certified
+    names = tuple(problem.limit_names)
+    # per point a code: bit 0 the zeta bound, bit 1 + k the k-th machine-limit row
+    code = sol.limited[cert].astype(np.int64)
+    for j, name in enumerate(sol.limit_of):
+        if name:
+            hit = sol.binding[cert, j]
+            code |= np.where(hit, 1 << (1 + names.index(name)), 0)
+    status = np.empty(code.size, dtype=object)
+    reason = np.empty(code.size, dtype=object)
+    zeta_why = zeta_bound_status(1.0, problem.zeta_bounds[0], problem.zeta_bounds)[1]
+    for key in np.unique(code):
+        base = (Status.LIMITED, zeta_why) if key & 1 else (Status.OK, "")
+        binding = [nm for k, nm in enumerate(names) if key >> (1 + k) & 1]
+        at = code == key
+        st_, why = limited_status(*base, binding)
+        status[at], reason[at] = _as_object(st_), why
+    return status, reason
+
+
+def _infeasible_reasons(sol, pick) -> np.ndarray:
+    """The reasons of points the fast path proves infeasible (the relaxation's limit rows)."""
+    masks = sol.infeasible[pick]
+    out = np.empty(masks.size, dtype=object)
+    for mask in np.unique(masks):
+        names = dict.fromkeys(n for j, n in enumerate(sol.limit_of) if n and mask >> j & 1)
+        out[masks == mask] = (
+            f"no point found within the drivetrain's machine limits ({', '.join(names)}): "
+            "no KKT point of these rows with the tyre rows and the zeta bounds is feasible "
+            "(fast solver)"
+        )
+    return out
+
+
+def _within_machine_limits(problem, todo, cond, sol, names) -> np.ndarray:
+    """Mask of fast solutions that keep the machine-limit rows ``names`` (vectorised)."""
     from mltd_opt.analysis.cornering.limits import limit_rows_at
     from mltd_opt.vehicle import road_loads
 
@@ -252,6 +303,8 @@ def _within_machine_limits(problem, todo, cond, sol) -> np.ndarray:
         f_trac = np.asarray(road_loads(vm, v, ax).tractive, float)
         rows = limit_rows_at(vm, problem.drivetrain, v, ax, sol.ay_mps2, sol.zeta, sign, f_trac)
         for row in rows:
+            if row.name not in names:
+                continue
             val = np.asarray(row.expression, float) / row.scale
             lo = -np.inf if row.lower is None else row.lower / row.scale
             hi = np.inf if row.upper is None else row.upper / row.scale
