@@ -1,17 +1,21 @@
 """The fast exact cornering solver against batched Ipopt and the paper's algorithm (issue 15).
 
 * solver throughput at 10k, 100k and 1M random points (v 20-140 km/h, mu 0.75-1.1, m
-  1200-2000 kg, a_x -1..1 m/s^2, as ``bench_cornering``'s sweep): the fast path end to end
+  1200-2000 kg, a_x -1..1 m/s^2, as ``bench_cornering``'s sweep), with the drivetrain's
+  machine limits (the default problem) and without (the paper's): the fast path end to end
   through ``cornering.sweep`` (screen, fast solve, Ipopt for what it cannot certify); Ipopt
   (``solver="ipopt"``) and the paper's algorithm only on a subsample, extrapolated (linear in
   n: both solve point by point or in fixed-size batches), as ratios in the same run;
 * memory per point (tracemalloc's peak during a fast sweep);
 * ``mltd-opt sweep ... --out FILE.parquet`` in a subprocess (interpreter start-up included)
   for 10k and 1M points.
+
+Every timing carries the 1-minute load average: the machine is shared.
 """
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import tempfile
@@ -46,37 +50,49 @@ def _timed(fn):
     return time.perf_counter() - t0, out
 
 
+def _load() -> str:
+    """The 1-minute load average (the machine is shared: timings are read with it)."""
+    return f"load {os.getloadavg()[0]:.1f}"
+
+
 def bench_fast_vs_ipopt_vs_paper(quick: bool) -> list[dict]:
-    """Points per second of the three methods at 10k, 100k, 1M points, as ratios."""
+    """Points per second of the three methods at 10k, 100k, 1M points, as ratios.
+
+    With the default problem (the drivetrain's machine limits in the NLP and in the fast
+    kernel) and without them (the paper's problem); Ipopt measured on a subsample of each.
+    """
     cfg = paper_case()
-    prob = mc.problem_for(cfg)
-    # build the kernel and the Ipopt batch solver (256 points) before timing
-    mc.sweep(prob, *_points(300, 9))
-    mc.sweep(prob, *_points(300, 9), solver="ipopt")
-    v, ax, mu, m = _points(IPOPT_SUBSAMPLE, 1)
-    t_ipopt, _ = _timed(lambda: mc.sweep(prob, v, ax, mu, m, solver="ipopt"))
-    ipopt_pps = IPOPT_SUBSAMPLE / t_ipopt
     veh = cfg.vehicle
+    v, ax, mu, m = _points(PAPER_SUBSAMPLE, 1)
     t_paper, _ = _timed(
         lambda: [mc.paper_method(veh, v[i], ax[i], mu[i]) for i in range(PAPER_SUBSAMPLE)]
     )
     paper_pps = PAPER_SUBSAMPLE / t_paper
-    rows = [
-        row("Ipopt batched sweep", ipopt_pps, "points/s", f"{IPOPT_SUBSAMPLE} points measured"),
-        row("paper algorithm", paper_pps, "points/s", f"{PAPER_SUBSAMPLE} points measured"),
-    ]
-    for n in (10_000, 100_000) if quick else (10_000, 100_000, 1_000_000):
-        pts = _points(n, 2)
-        dt, res = _timed(lambda pts=pts: mc.sweep(prob, *pts))
-        pps = n / dt
-        by_fast = int(np.sum(np.array(res.solver) == "fast"))
-        detail = (
-            f"{n:,} points in {dt:.2f} s ({1e6 / pps:.1f} us a point), {by_fast:,} certified by "
-            f"the fast path, {n - by_fast:,} by Ipopt; {pps / ipopt_pps:.0f}x Ipopt, "
-            f"{pps / paper_pps:.0f}x the paper's algorithm (both extrapolated from subsamples: "
-            f"Ipopt {n / ipopt_pps:.0f} s, paper {n / paper_pps:.0f} s)"
-        )
-        rows.append(row(f"fast sweep {n:,} points", pps, "points/s", detail))
+    rows = [row("paper algorithm", paper_pps, "points/s", f"{PAPER_SUBSAMPLE} points; {_load()}")]
+    for limits in (True, False):
+        prob = mc.problem_for(cfg, machine_limits=limits)
+        tag = "machine limits" if limits else "no machine limits"
+        # build the kernel and the Ipopt batch solver (256 points) before timing
+        mc.sweep(prob, *_points(300, 9))
+        mc.sweep(prob, *_points(300, 9), solver="ipopt")
+        sub = _points(IPOPT_SUBSAMPLE, 1)
+        t_ipopt, _ = _timed(lambda prob=prob, sub=sub: mc.sweep(prob, *sub, solver="ipopt"))
+        ipopt_pps = IPOPT_SUBSAMPLE / t_ipopt
+        detail = f"{IPOPT_SUBSAMPLE} points measured; {_load()}"
+        rows.append(row(f"Ipopt batched sweep, {tag}", ipopt_pps, "points/s", detail))
+        for n in (10_000, 100_000) if quick else (10_000, 100_000, 1_000_000):
+            pts = _points(n, 2)
+            dt, res = _timed(lambda pts=pts, prob=prob: mc.sweep(prob, *pts))
+            pps = n / dt
+            by_fast = int(np.sum(np.array(res.solver) == "fast"))
+            detail = (
+                f"{n:,} points in {dt:.2f} s ({1e6 / pps:.1f} us a point), {by_fast:,} by the "
+                f"fast path, {n - by_fast:,} by Ipopt; {pps / ipopt_pps:.0f}x Ipopt, "
+                f"{pps / paper_pps:.0f}x the paper's algorithm (both extrapolated from "
+                f"subsamples: Ipopt {n / ipopt_pps:.0f} s, paper {n / paper_pps:.0f} s); "
+                f"{_load()}"
+            )
+            rows.append(row(f"fast sweep {n:,} points, {tag}", pps, "points/s", detail))
     return rows
 
 
@@ -121,7 +137,8 @@ def bench_cli_end_to_end(quick: bool) -> list[dict]:
         for dims in sizes:
             n = int(np.prod(dims))
             dt, summary = _cli(*dims, Path(tmp) / "s.parquet")
-            rows.append(row(f"mltd-opt sweep {n:,} points to parquet", dt, "s", summary))
+            detail = f"{summary}; {_load()}"
+            rows.append(row(f"mltd-opt sweep {n:,} points to parquet", dt, "s", detail))
     return rows
 
 

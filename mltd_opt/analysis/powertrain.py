@@ -437,10 +437,9 @@ def operating_points(
     dt = drivetrains.from_config(cfg)
     z_turns, limits_on = None, False
     if zeta_opt is None or ay_mps2 is None:
-        # the paper's unconstrained optima; Ipopt until the fast solver is wired here (the DM
-        # sizing stays bit-identical)
+        # the paper's unconstrained optima (the default, fast solver)
         prob = cornering.problem_for(cfg, machine_limits=False)
-        sw = cornering.sweep(prob, v, 0.0, mu, solver="ipopt")
+        sw = cornering.sweep(prob, v, 0.0, mu)
         status, ay, z = sw.status, sw.ay_max_mps2, sw.zeta_opt
         if machine_limits:
             z_turns, ay_turns, status = limited_turns(cfg, v, mu, sw)

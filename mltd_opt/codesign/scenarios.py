@@ -296,10 +296,10 @@ def scenario_points(cfg: Config, scenarios: ScenarioSet) -> ScenarioPoints:
     """
     veh = cfg.vehicle
     v = np.asarray(scenarios.speeds_kmh, float) / MPS_TO_KMH
-    # the co-design sizes the DM itself: the unconstrained (paper's) optima; Ipopt until the
-    # fast solver is wired into co-design (results stay bit-identical)
+    # the co-design sizes the DM itself: the unconstrained (paper's) optima, by the default
+    # (fast) solver, which agrees with tightened Ipopt to 1e-8
     prob = cornering.problem_for(cfg, machine_limits=False)
-    sw = cornering.sweep(prob, v, 0.0, scenarios.mu, solver="ipopt")
+    sw = cornering.sweep(prob, v, 0.0, scenarios.mu)
     w = scenarios.weights()
     turning = (w[0] + w[2]) > 0
     bad = [

@@ -125,8 +125,7 @@ def section_cornering(cfg: Config, out: Path, quick: bool) -> Section:
     c15 = p_ay.conditions
     v = c15["speed_kmh"] * KMH_TO_MPS
     mus = np.linspace(c15["mu_low"], c15["mu_high"], 8 if quick else 36)
-    # Ipopt: the published table stays bit-identical (the fast solver differs by ~1e-7)
-    sw = cornering.sweep(prob, v, c15["ax_mps2"], mus, solver="ipopt")
+    sw = cornering.sweep(prob, v, c15["ax_mps2"], mus)
     iters += sw.iterations
     rise_ay = sw.ay_max_mps2[-1] / sw.ay_max_mps2[0] - 1
     rise_z = sw.zeta_opt[-1] / sw.zeta_opt[0] - 1
@@ -157,7 +156,7 @@ def section_cornering(cfg: Config, out: Path, quick: bool) -> Section:
     v16, ax16, mu16 = c16["speed_kmh"] * KMH_TO_MPS, c16["ax_mps2"], c16["mu"]
     m_lo, m_hi = c16["mass_low_kg"], c16["mass_high_kg"]
     masses = np.linspace(m_lo, m_hi, 5 if quick else 21)
-    sw_m = cornering.sweep(prob, v16, ax16, mu16, masses, solver="ipopt")
+    sw_m = cornering.sweep(prob, v16, ax16, mu16, masses)
     ay0 = cornering.ay_max_at_zeta(
         cfg, np.zeros_like(masses), v16, ax16, mu16, mass_kg=masses, machine_limits=False
     )

@@ -261,6 +261,5 @@ def ay_max_at_zeta(
     v, ax, mu_, m_ = (
         np.broadcast_to(np.asarray(a, float), z.shape) for a in (speed_mps, ax_mps2, mu, m)
     )
-    # Ipopt, as before the fast solver: the figure's curve and the reproduction stay the same
-    res = sweep(prob, v, ax, mu_, m_, zeta=z, batch_size=max(z.size, 1), turn=turn, solver="ipopt")
+    res = sweep(prob, v, ax, mu_, m_, zeta=z, batch_size=max(z.size, 1), turn=turn)
     return res.ay_max_mps2

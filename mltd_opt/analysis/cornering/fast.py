@@ -279,7 +279,7 @@ class _Block:
         self.a_cap = np.minimum(1.1 * p[:, 2] * kernel.gravity, p[:, 0] ** 2 / kernel.wheelbase)
         self.a_front, self.z_start = _front_start(kernel, p, lo, hi, self.a_small)
         self.roots = {0: self.a_front}
-        self.solved: dict = {}  # candidate -> (mask of points solved, results over n points)
+        self.solved: dict = {}  # candidate -> [position of each point's result, results]
         self.n = n
 
     def _root(self, row, pts):
@@ -299,27 +299,25 @@ class _Block:
         return self.roots[row][pts]
 
     def candidate(self, cand, pts):
-        """(a, z, KKT ok, bound multiplier, rows c, objective) of a candidate at points."""
-        if cand not in self.solved:
-            n = self.n
-            res = dict(
-                a=np.full(n, np.nan),
-                z=np.full(n, np.nan),
-                kkt=np.zeros(n, bool),
-                mu=np.zeros(n),
-                lam=np.zeros((n, 2)),
-                c=np.full((n, self.kernel.nc), np.nan),
-                f=np.full(n, np.inf),
-            )
-            self.solved[cand] = (np.zeros(n, bool), res)
-        mask, res = self.solved[cand]
-        new = pts[~mask[pts]]
-        if new.size:
-            self._solve(cand, new, res)
-            mask[new] = True
-        return {k: v[pts] for k, v in res.items()}
+        """(a, z, KKT ok, bound multiplier, rows c, objective) of a candidate at points.
 
-    def _solve(self, cand, pts, res):
+        Each candidate keeps its results only at the points it was solved at (a position per
+        point of the block), so the memory grows with the work done, not with the block.
+        """
+        if cand not in self.solved:
+            self.solved[cand] = [np.full(self.n, -1), None]
+        entry = self.solved[cand]
+        pos = entry[0]
+        new = pts[pos[pts] < 0]
+        if new.size:
+            got = self._solve(cand, new)
+            have = entry[1]
+            pos[new] = np.arange(new.size) + (0 if have is None else have["a"].size)
+            entry[1] = got if have is None else {k: np.concatenate([have[k], got[k]]) for k in got}
+        at = pos[pts]
+        return {k: v[at] for k, v in entry[1].items()}
+
+    def _solve(self, cand, pts):
         (k1, r1), (k2, r2), start = cand
         m = pts.size
         lo, hi = self.lo[pts], self.hi[pts]
@@ -341,11 +339,15 @@ class _Block:
         mult_ok, mu_b, lam = _multipliers(kn, out, spec, lo, hi)
         with np.errstate(invalid="ignore"):
             inside = np.all(out[:, kn.off_d : kn.off_d + 2] >= -_FEAS, axis=1)
-        res["a"][pts], res["z"][pts] = a, z
-        res["kkt"][pts] = conv & mult_ok & inside & (a > 0)
-        res["mu"][pts], res["lam"][pts] = mu_b, lam
-        res["c"][pts] = out[:, kn.off_c : kn.off_c + kn.nc]
-        res["f"][pts] = out[:, kn.off_f]
+        return dict(
+            a=a,
+            z=z,
+            kkt=conv & mult_ok & inside & (a > 0),
+            mu=mu_b,
+            lam=lam,
+            c=out[:, kn.off_c : kn.off_c + kn.nc].copy(),  # not a view of all outputs
+            f=out[:, kn.off_f],
+        )
 
     def best(self, pts, rows, bounds, more_starts: bool = False):
         """The best KKT candidate of the relaxation (rows, bounds) at each point.
