@@ -58,10 +58,10 @@ _FEAS = 1e-9  # largest violation of a certified point (scaled rows)
 _MULT = -1e-12  # smallest multiplier of a certified point (the regulariser's are ~1e-9)
 _ACTIVE = 1e-8  # a multiplier above this makes the point "limited" (zeta bound, machine limit)
 _MAX_ITER = 20  # Newton iterations per candidate (converged ones need <= 14 here)
-_CHUNK = 8192  # points per block (bounds the working memory)
+_CHUNK = 32768  # points per block (bounds the working memory; fewer Python-level calls)
 # further starts (a_y as a fraction of min(1.1 mu g, v^2/L), zeta as one of its range) of the
 # candidates of a relaxation before it is taken to have no feasible KKT point
-_STARTS = ((0.5, 0.5), (0.9, 0.25), (0.9, 0.75), (0.25, 0.5), (0.7, 0.0), (0.7, 1.0))
+_STARTS = ((0.5, 0.5), (0.9, 0.25), (0.9, 0.75), (0.25, 0.5))
 # equation kinds of a candidate
 _ROW, _STAT, _ZLO, _ZHI = 0, 1, 2, 3
 
@@ -194,9 +194,9 @@ def _front_start(kernel, p, lo, hi, a_small):
     step = np.zeros(a.size)
     live = np.arange(a.size)
     for _ in range(15):
-        o = kernel(a[live], z[live], p[live], second=False)
-        c, c_a = o[:, kernel.off_c], o[:, kernel.off_j]
-        fl, fr = o[:, kernel.off_c + 2], o[:, kernel.off_c + 3]
+        o = kernel.base(a[live], z[live], p[live])  # row b's value at 6 b, d/da_y next
+        c, c_a = o[:, 0], o[:, 1]
+        fl, fr = o[:, 6 * 2], o[:, 6 * 3]
         ok = np.isfinite(c) & np.isfinite(c_a) & (c_a < 0)
         with np.errstate(all="ignore"):
             da = np.clip(-c / c_a, -2.0, 2.0)
@@ -305,7 +305,7 @@ class _Block:
         point of the block), so the memory grows with the work done, not with the block.
         """
         if cand not in self.solved:
-            self.solved[cand] = [np.full(self.n, -1), None]
+            self.solved[cand] = [np.full(self.n, -1, np.int32), None]
         entry = self.solved[cand]
         pos = entry[0]
         new = pts[pos[pts] < 0]
@@ -339,38 +339,47 @@ class _Block:
         mult_ok, mu_b, lam = _multipliers(kn, out, spec, lo, hi)
         with np.errstate(invalid="ignore"):
             inside = np.all(out[:, kn.off_d : kn.off_d + 2] >= -_FEAS, axis=1)
+        c = out[:, kn.off_c : kn.off_c + kn.nc]
+        bits = 1 << np.arange(kn.nc, dtype=np.int64)
+        with np.errstate(invalid="ignore"):
+            viol = ~(c >= -_FEAS) @ bits  # NaN: outside a circle
+            act = (np.abs(c) <= _FEAS) @ bits
         return dict(
             a=a,
             z=z,
             kkt=conv & mult_ok & inside & (a > 0),
             mu=mu_b,
             lam=lam,
-            c=out[:, kn.off_c : kn.off_c + kn.nc].copy(),  # not a view of all outputs
-            f=out[:, kn.off_f],
+            viol=viol,  # bit j: row j violated by more than 1e-9
+            act=act,  # bit j: row j within 1e-9 of its bound
+            f=out[:, kn.off_f].copy(),  # not a view of all outputs
         )
 
     def best(self, pts, rows, bounds, more_starts: bool = False):
         """The best KKT candidate of the relaxation (rows, bounds) at each point.
 
-        ``more_starts`` adds every candidate from each of :data:`_STARTS` too.
+        ``more_starts`` adds the vertex and zeta-bound candidates from each of
+        :data:`_STARTS` too.
         """
         cands = candidates(rows, bounds, self.kernel.stationary)
         if more_starts:
-            cands += [(c[0], c[1], 2 + i) for c in cands for i in range(len(_STARTS))]
+            pairs = [c for c in cands if c[1][0] != _STAT]
+            cands += [(c[0], c[1], 2 + i) for c in pairs for i in range(len(_STARTS))]
         sols = [self.candidate(c, pts) for c in cands]
         lo, hi = self.lo[pts], self.hi[pts]
+        rows_mask = sum(1 << r for r in rows)
         obj = np.full((len(cands), pts.size), np.inf)
         for i, r in enumerate(sols):
-            with np.errstate(invalid="ignore"):
-                ok = r["kkt"] & np.all(r["c"][:, list(rows)] >= -_FEAS, axis=1)
+            ok = r["kkt"] & (r["viol"] & rows_mask == 0)
             if bounds:
                 ok &= (r["z"] >= lo - 1e-12) & (r["z"] <= hi + 1e-12)
             obj[i] = np.where(ok, r["f"], np.inf)
         k, found = _best(obj)
-        col = np.arange(pts.size)
-        pick = {
-            key: np.stack([r[key] for r in sols])[k, col] for key in ("a", "z", "mu", "lam", "c")
-        }
+        pick = {key: np.empty_like(sols[0][key]) for key in ("a", "z", "mu", "lam", "viol", "act")}
+        for i in np.unique(k):
+            at = k == i
+            for key in pick:
+                pick[key][at] = sols[i][key][at]
         return cands, k, found, pick
 
 
@@ -394,7 +403,7 @@ def _solve_block(kernel, p, lo, hi):
     block = _Block(kernel, p, lo, hi)
     res_a, res_z = np.full(n, np.nan), np.full(n, np.nan)
     res_k, res_mu = np.full(n, -1), np.zeros(n)
-    res_c = np.full((n, nc), np.nan)
+    res_act = np.zeros(n, np.int64)
     res_bind = np.zeros((n, nc), bool)
     res_infeasible = np.zeros(n, np.int64)
     had_kkt = np.zeros(n, bool)
@@ -405,7 +414,6 @@ def _solve_block(kernel, p, lo, hi):
     eq_rows = np.array([[c[0][1], c[1][1] if c[1][0] == _ROW else -1] for c in all_cands])
     rows_of = np.full(n, _FIRST)
     pending = np.arange(n)
-    bits = 1 << np.arange(nc, dtype=np.int64)
     while pending.size:
         grow = []
         for mask in np.unique(rows_of[pending]):
@@ -426,9 +434,8 @@ def _solve_block(kernel, p, lo, hi):
                 found[nf] = f2
                 for key in pick:
                     pick[key][nf] = p2[key]
-            c, zk = pick["c"], pick["z"]
-            with np.errstate(invalid="ignore"):
-                violated = ~(c >= -_FEAS) @ bits  # NaN: outside a circle
+            zk = pick["z"]
+            violated = pick["viol"]
             outside = (zk < lo[pts] - 1e-12) | (zk > hi[pts] + 1e-12)
             violated = violated | np.where(outside, 1 << bounds_bit, 0)
             ok = found & (violated == 0)
@@ -436,7 +443,7 @@ def _solve_block(kernel, p, lo, hi):
             res_a[i], res_z[i], res_mu[i] = pick["a"][ok], zk[ok], pick["mu"][ok]
             kk = kk[ok]
             res_k[i] = kk
-            res_c[i] = c[ok]
+            res_act[i] = pick["act"][ok]
             lam = pick["lam"][ok]
             for e in (0, 1):
                 row = eq_rows[kk, e] if kk.size else np.zeros(0, int)
@@ -457,7 +464,8 @@ def _solve_block(kernel, p, lo, hi):
             rows_of[pts[more]] = np.where(found[more], mask | violated[more], fallback)
             grow.append(pts[more])
         pending = np.concatenate(grow) if grow else np.zeros(0, int)
-    return res_a, res_z, res_k >= 0, res_k, res_mu, res_c, res_bind, res_infeasible
+    active = (res_act[:, None] >> np.arange(nc) & 1).astype(bool)
+    return res_a, res_z, res_k >= 0, res_k, res_mu, active, res_bind, res_infeasible
 
 
 def solve_fast(
@@ -495,12 +503,10 @@ def solve_fast(
     ]
     if not parts:
         e = np.zeros(0)
-        c0 = np.zeros((0, kn.nc))
-        parts = [(e, e, e > 0, e.astype(int), e, c0, c0 > 0, e.astype(np.int64))]
-    a, z, done, k, mu_b, c, bind, infeasible = (
+        c0 = np.zeros((0, kn.nc), bool)
+        parts = [(e, e, e > 0, e.astype(int), e, c0, c0, e.astype(np.int64))]
+    a, z, done, k, mu_b, active, bind, infeasible = (
         np.concatenate([q[i] for q in parts]) for i in range(8)
     )
     limited = done & (lo < hi) & (mu_b > _ACTIVE)
-    return FastSolution(
-        a, z, done, limited, k, np.abs(c) <= _FEAS, bind, infeasible, kn.rows, kn.limit_of
-    )
+    return FastSolution(a, z, done, limited, k, active, bind, infeasible, kn.rows, kn.limit_of)

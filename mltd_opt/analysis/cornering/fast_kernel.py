@@ -147,6 +147,14 @@ static int eval_row(int j, const double* xr, const double* p, int second, double
   return 0;
 }
 
+/* the base rows' values and first derivatives at n points (6 NB + 6 outputs each) */
+int mltd_corner_base_many(long n, const double* xr, const double* p, double* out) {
+  long i;
+  for (i = 0; i < n; ++i)
+    if (call(mltd_corner_base_light, xr + 2 * i, p + NP * i, out + (6 * NB + 6) * i)) return 1;
+  return 0;
+}
+
 /* every row's value, the circles' arguments and f (no derivatives) */
 static int eval_values(const double* xr, const double* p, double* v) {
   return call(mltd_corner_values, xr, p, v);
@@ -499,6 +507,8 @@ class Kernel:
     ):
         self._many = dll.mltd_corner_fast_many
         self._many.argtypes = [ctypes.c_long, _DP, _DP, _DP, ctypes.c_int]
+        self._base = dll.mltd_corner_base_many
+        self._base.argtypes = [ctypes.c_long, _DP, _DP, _DP]
         self._newton = dll.mltd_corner_fast_newton
         self._newton.argtypes = [
             ctypes.c_long,
@@ -516,6 +526,8 @@ class Kernel:
         limit_of = ("",) * len(rows) if limit_of is None else limit_of
         self.rows, self.limit_of, self.unchecked = tuple(rows), tuple(limit_of), tuple(unchecked)
         self.nc = len(self.rows)
+        if self.nc > 62:  # the solver keeps a point's violated and active rows as int64 bits
+            raise ValueError(f"{self.nc} rows: the fast kernel takes at most 62")
         lay = layout(self.nc)
         self.off_c, self.off_j, self.off_d = lay["off_c"], lay["off_j"], lay["off_d"]
         self.off_f, self.nout = lay["off_f"], lay["nout"]
@@ -552,6 +564,29 @@ class Kernel:
             out.ctypes.data_as(_DP),
             int(second),
         )
+        return out
+
+    def base(self, a, z, p):
+        """The base rows' values and first derivatives at the points (no machine limits).
+
+        Parameters
+        ----------
+        a, z : ndarray
+            a_y [m/s^2] and zeta [-] (n,).
+        p : ndarray
+            Conditions (n, 5).
+
+        Returns
+        -------
+        ndarray
+            (n, 6 nb + 6): per base row b (:data:`BASE_ROWS`) at 6 b its value, d/da_y,
+            d/dzeta (then zeros for the second derivatives), the objective's six last.
+        """
+        xr = np.ascontiguousarray(np.column_stack([a, z]), float)
+        pc = np.ascontiguousarray(p, float)
+        out = np.empty((a.size, 6 * len(BASE_ROWS) + 6))
+        self.evaluations += a.size
+        self._base(a.size, xr.ctypes.data_as(_DP), pc.ctypes.data_as(_DP), out.ctypes.data_as(_DP))
         return out
 
     def newton(self, spec, a, z, p, lo, hi, max_iter: int):
