@@ -6,12 +6,14 @@
 * the overhead per chunk on a dask ``LocalCluster`` (2 single-threaded worker processes):
   200 chunks of 10 points, overhead = (wall x workers - time spent solving the same chunks in
   this process) / chunks, i.e. scheduling, serialisation, result transfer and the Parquet
-  write with its checksum, per chunk (cluster start-up excluded).
+  write with its checksum, per chunk (cluster start-up excluded);
+* the DOE's points solved in this process by the fast path and by Ipopt, in the same run.
 """
 
 from __future__ import annotations
 
 import tempfile
+import time
 from pathlib import Path
 
 from benchmarks import row
@@ -97,4 +99,36 @@ def bench_chunk_overhead(quick: bool) -> list[dict]:
     return rows
 
 
-BENCHMARKS = [bench_local_workers, bench_chunk_overhead]
+def bench_fast_vs_ipopt(quick: bool) -> list[dict]:
+    """The DOE's points solved in this process by the fast path and by Ipopt, in one run."""
+    import os
+
+    from mltd_opt.doe.sampling import make_design
+    from mltd_opt.doe.solve import solve_points
+
+    n = 1_000 if quick else 4_000
+    design = make_design(doe.load_spec(_spec(n, chunk_size=n)))
+    spec = design.spec
+    solve_points(
+        {c: a[:64] for c, a in design.columns.items()}, spec.base, 256, spec.outputs
+    )  # build the kernel before timing
+    times = {}
+    for solver in ("ipopt", "fast"):
+        t0 = time.perf_counter()
+        solve_points(design.columns, spec.base, spec.batch_size, spec.outputs, solver=solver)
+        times[solver] = time.perf_counter() - t0
+    ratio = times["ipopt"] / times["fast"]
+    load = f"load {os.getloadavg()[0]:.1f}"
+    return [
+        row(
+            f"DOE points in-process, {solver}",
+            n / times[solver],
+            "points/s",
+            f"{n:,} LHS points (3 motor ratios) in {times[solver]:.2f} s; fast {ratio:.0f}x "
+            f"Ipopt; {load}",
+        )
+        for solver in ("ipopt", "fast")
+    ]
+
+
+BENCHMARKS = [bench_local_workers, bench_chunk_overhead, bench_fast_vs_ipopt]

@@ -79,7 +79,7 @@ def _outcome(status, reason: str | None = None) -> tuple[str, str]:
     return Status.FAILED.value, text
 
 
-def _padded_sweep(prob, v, ax, mu, m, batch_size):
+def _padded_sweep(prob, v, ax, mu, m, batch_size, solver=None):
     """cornering.sweep with the point count padded (copies of the last point).
 
     The last batch of a sweep has an arbitrary size and CasADi builds a solver per size
@@ -93,7 +93,7 @@ def _padded_sweep(prob, v, ax, mu, m, batch_size):
     else:
         n_pad = -(-n // _PAD_GRANULE) * _PAD_GRANULE
     idx = np.minimum(np.arange(n_pad), n - 1)
-    res = sweep(prob, v[idx], ax[idx], mu[idx], m[idx], batch_size=batch_size)
+    res = sweep(prob, v[idx], ax[idx], mu[idx], m[idx], batch_size=batch_size, solver=solver)
     reasons = getattr(res, "reason", None)
     st = [_outcome(s, None if reasons is None else reasons[i]) for i, s in enumerate(res.status)]
     return res.ay_max_mps2[:n], res.zeta_opt[:n], st[:n]
@@ -142,7 +142,7 @@ def _vehicle_outputs(cfg, v, ax, m, ay, zeta, outputs) -> dict:
     return {k: np.broadcast_to(val, v.shape) for k, val in out.items()}
 
 
-def _solve_vehicle(prob, veh, v, ax, mu, m, batch_size):
+def _solve_vehicle(prob, veh, v, ax, mu, m, batch_size, solver=None):
     """(a_y*, zeta*, [(status, reason)]) of points sharing one vehicle."""
     n = v.size
     ay, zeta = np.full(n, np.nan), np.full(n, np.nan)
@@ -152,7 +152,7 @@ def _solve_vehicle(prob, veh, v, ax, mu, m, batch_size):
         infeasible = ~straight_feasible(veh, v, ax, mu, m)
     batch = np.flatnonzero(~near)
     if batch.size:
-        a, z, s = _padded_sweep(prob, v[batch], ax[batch], mu[batch], m[batch], batch_size)
+        a, z, s = _padded_sweep(prob, v[batch], ax[batch], mu[batch], m[batch], batch_size, solver)
         ay[batch], zeta[batch] = a, z
         for j, o in zip(batch, s, strict=True):
             outcome[j] = o
@@ -169,7 +169,9 @@ def _solve_vehicle(prob, veh, v, ax, mu, m, batch_size):
     return ay, zeta, outcome
 
 
-def solve_points(columns: dict, base: dict, batch_size: int, outputs: tuple) -> dict:
+def solve_points(
+    columns: dict, base: dict, batch_size: int, outputs: tuple, solver: str | None = None
+) -> dict:
     """Solve DOE points: a_y*, zeta*, T_dm and the requested outputs, with status and reason.
 
     Parameters
@@ -183,6 +185,8 @@ def solve_points(columns: dict, base: dict, batch_size: int, outputs: tuple) -> 
         Points per vectorised NLP.
     outputs : tuple of str
         Extra output columns (names of :data:`mltd_opt.doe.OUTPUTS`).
+    solver : {"fast", "ipopt"}, optional
+        The cornering sweep's solver (default: fast where it covers the tyre model).
 
     Returns
     -------
@@ -229,7 +233,7 @@ def solve_points(columns: dict, base: dict, batch_size: int, outputs: tuple) -> 
             drivetrain.zeta_bounds,
         )
         v, ax, mu, m = v_all[idx], ax_all[idx], mu_all[idx], m_all[idx]
-        ay, zeta, outcome = _solve_vehicle(prob, cfg.vehicle, v, ax, mu, m, batch_size)
+        ay, zeta, outcome = _solve_vehicle(prob, cfg.vehicle, v, ax, mu, m, batch_size, solver)
         out["status"][idx] = [s for s, _ in outcome]
         out["reason"][idx] = [r for _, r in outcome]
         out["ay_max_mps2"][idx] = ay

@@ -261,5 +261,8 @@ def ay_max_at_zeta(
     v, ax, mu_, m_ = (
         np.broadcast_to(np.asarray(a, float), z.shape) for a in (speed_mps, ax_mps2, mu, m)
     )
-    res = sweep(prob, v, ax, mu_, m_, zeta=z, batch_size=max(z.size, 1), turn=turn)
+    # Ipopt, as before the fast solver: the Fig 14 curve stays the same (at Ipopt's zeta* the
+    # exact fixed-zeta a_y is ~1e-7 below Ipopt's a_y*, Ipopt's zeta* being ~1e-8 off the tent's
+    # peak)
+    res = sweep(prob, v, ax, mu_, m_, zeta=z, batch_size=max(z.size, 1), turn=turn, solver="ipopt")
     return res.ay_max_mps2
