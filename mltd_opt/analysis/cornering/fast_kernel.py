@@ -5,7 +5,8 @@ front capacities on their friction circles) and generates C for one point; a sma
 appended to it loops over the points (evaluation) or runs one KKT system's Newton iteration to
 convergence per point (the equations of :mod:`~mltd_opt.analysis.cornering.fast`). The library
 is compiled once with the system C compiler and kept in the user's cache directory, keyed by
-the hash of its source; without a compiler the fast solver is not available (Ipopt solves).
+the hash of what its source is made of (the package's sources, CasADi's version, the vehicle
+and the drivetrain); without a compiler the fast solver is not available (Ipopt solves).
 """
 
 from __future__ import annotations
@@ -451,11 +452,30 @@ def _source(functions: list[ca.Function], nc: int) -> str:
     return src + _DRIVER % sizes
 
 
-def _library(src: str) -> Path | None:
-    """The compiled library of ``src`` (built once into the cache directory), or None."""
-    lib = _cache_dir() / f"corner_{hashlib.sha256(src.encode()).hexdigest()[:20]}.so"
+@lru_cache(maxsize=1)
+def _package_digest() -> str:
+    """Hash of the package's sources and data and CasADi's version (what the C is made of)."""
+    h = hashlib.sha256(ca.__version__.encode())
+    root = Path(__file__).resolve().parents[2]  # the mltd_opt package
+    files = [f for f in root.rglob("*") if f.is_file() and f.suffix in (".py", ".toml", ".csv")]
+    for f in sorted(files):
+        h.update(str(f.relative_to(root)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()
+
+
+def _library(key: str, source) -> Path | None:
+    """The compiled library of ``key`` (built once from ``source()`` into the cache), or None.
+
+    ``key`` names what the source is a function of (the package's sources, CasADi's version,
+    the vehicle, the drivetrain), so a process that finds the library skips differentiating
+    the rows and generating the C source.
+    """
+    digest = hashlib.sha256(f"{_package_digest()}|{key}".encode()).hexdigest()[:20]
+    lib = _cache_dir() / f"corner_{digest}.so"
     if lib.exists():
         return lib
+    src = source()
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:
         return None
@@ -635,7 +655,10 @@ class Kernel:
 @lru_cache(maxsize=8)
 def _load(veh, steer: bool, drivetrain):
     _, _, c, _, _, rows, limit_of, unchecked = _expressions(veh, steer, drivetrain)
-    lib = _library(_source(_kernel_functions(veh, steer, drivetrain), c.numel()))
+    lib = _library(
+        f"{veh!r}|{steer}|{drivetrain!r}",
+        lambda: _source(_kernel_functions(veh, steer, drivetrain), c.numel()),
+    )
     if lib is None:
         return None
     return Kernel(
