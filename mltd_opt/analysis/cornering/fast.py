@@ -31,11 +31,23 @@ feasible set contains the problem's. Points no candidate certifies go to Ipopt
 not sufficient: the enumeration finds each candidate's root from one start (two for a vertex
 with the turn radius), which is why Ipopt cross-checks (``sweep(..., cross_check=N)``).
 
-Further limits (e.g. a machine's torque |T_dm(zeta, a_y)| <= T_max, as two smooth rows
-T_max -+ T_dm >= 0, or a zeta bound that depends on the point) enter as more rows of ``c``:
-once the NLP has them, their names join :data:`ROWS` and each adds its alone, pair and bound
-candidates to the enumeration and joins a relaxation where it is violated, without other
-change (the kernel is regenerated and recompiled from the new expressions).
+Machine limits (a problem with a drivetrain and ``machine_limits``): the drivetrain's limit
+rows are more rows of ``c``, each finite side one smooth row (``m_torque_upper`` = 1 - T_m/T_max
+>= 0, ``m_torque_lower``, ... for the MLTD's M and DM torque, power and speed), generated per
+problem from the NLP's own limit expressions with the turn geometry at a_y itself (the NLP
+clamps the geometry's a_y to [1e-3, v^2/L]; on the turn-radius row's feasible side the two are
+the same function, without the clamp's kinks); the MLTD's envelopes are already split into
+smooth torque, power (T omega) and speed rows, and its mesh losses use smooth tanh signs. Each
+such row adds its alone, pair and bound candidates and joins a relaxation where violated. A
+limit row with a non-smooth operation (min, max, abs, a branch: e.g. the other kinds'
+T/T_max(omega) rows) is left out of ``c`` (``Kernel.unchecked``) and checked after the solve:
+the fast path then solves a relaxation, and points beyond such a row go to Ipopt.
+
+Infeasibility: a relaxation with the tyre rows, the turn radius, the front circles (the rows'
+domain), the zeta bounds and a machine-limit row is compact; where its candidates (from further
+starts too) have no feasible KKT point while a smaller relaxation had one, it is empty and so is
+the problem: the point is ``infeasible`` (the machines cannot deliver the condition), proved by
+the fast path (the same reliance on finding each candidate's root as the certification).
 """
 
 from __future__ import annotations

@@ -1,7 +1,9 @@
 """Many conditions at once: the fast exact solver, batched Ipopt where it cannot certify.
 
 With ``solver="fast"`` (the default for the friction circle) every point is first solved by
-:mod:`~mltd_opt.analysis.cornering.fast`; the points it cannot certify go to Ipopt. With
+:mod:`~mltd_opt.analysis.cornering.fast` (with the problem's smooth machine-limit rows; the
+points it proves infeasible are ``infeasible``, solver ``fast``); the points it cannot certify
+go to Ipopt. With
 ``solver="ipopt"`` every point goes to Ipopt. Each Ipopt batch is one block-separable NLP (a
 CasADi ``Function.map`` of the one-point problem, built once per batch size and cached).
 Points whose straight-driving state fails the tyre's screen are ``infeasible`` without a
