@@ -239,7 +239,8 @@ class SweepResult:
     @property
     def ok(self) -> np.ndarray:
         """Boolean mask of points with a solution (``ok`` or ``limited``)."""
-        return np.array([Status(s).is_result for s in self.status], dtype=bool)
+        is_result = {s: Status(s).is_result for s in set(self.status)}  # a few distinct
+        return np.array([is_result[s] for s in self.status], dtype=bool)
 
     def columns(self) -> dict:
         """The CLI's columns as arrays (``reason`` after ``status``, ``solver`` last).
@@ -250,12 +251,13 @@ class SweepResult:
             Column name -> ndarray (strings as object arrays), one entry per point.
         """
         n = len(self.status)
+        names = {s: str(s) for s in set(self.status)}  # a few distinct statuses
         return {
             "speed_kmh": MPS_TO_KMH * np.asarray(self.speed_mps, float),
             "mu": np.asarray(self.mu, float),
             "ax_mps2": np.asarray(self.ax_mps2, float),
             "mass_kg": np.asarray(self.mass_kg, float),
-            "status": np.array([str(s) for s in self.status], dtype=object),
+            "status": np.array([names[s] for s in self.status], dtype=object),
             "reason": np.array(self.reason or ("",) * n, dtype=object),
             "zeta_opt": np.asarray(self.zeta_opt, float),
             "ay_max_mps2": np.asarray(self.ay_max_mps2, float),
