@@ -274,3 +274,27 @@ def test_kinds_with_non_smooth_limit_rows_check_them_after_the_solve():
     assert [str(s) for s in r_fast.status] == [str(s) for s in r_ipopt.status]
     both = r_fast.ok & r_ipopt.ok
     assert np.all(np.abs(r_fast.ay_max_mps2 - r_ipopt.ay_max_mps2)[both] <= 1e-8)
+
+
+def test_screened_reasons_vectorised():
+    """The sweep's screened points get their reasons at once: a car with its centre of
+    gravity 1.5 m high lifts its rear wheels braking harder than g a/h = 8.2 m/s^2 (the rear
+    load m g a/L - m |a_x| h/L reaches zero); a low mu cannot carry the drive force. The
+    reasons name the wheels and the forces, one per point, as the scalar function's."""
+    import dataclasses
+
+    from mltd_opt.analysis.cornering.conditions import infeasibility_reason, infeasibility_reasons
+
+    veh = dataclasses.replace(paper_case().vehicle, cg_height_m=1.5)
+    a = veh.cg_to_front_axle_m
+    ax = np.array([-9.0, -7.0, 3.0, 0.0])
+    mu = np.array([1.5, 1.5, 0.1, 1.0])
+    v, m = np.full(4, 20.0), np.full(4, 1600.0)
+    why = infeasibility_reasons(veh, v, ax, mu, m)
+    assert -ax[0] > veh.gravity_mps2 * a / 1.5 > -ax[1]
+    assert why[0] == "wheel lift: rear_left, rear_right unloaded even without cornering"
+    assert why[1] == "" and why[3] == ""
+    assert why[2].startswith("drive force above grip")
+    assert list(why) == [infeasibility_reason(veh, *c) for c in zip(v, ax, mu, m, strict=True)]
+    res = mc.sweep(mc.CorneringProblem(veh), v, ax, mu, m)
+    assert res.reason[0] == f"{why[0]} (screened, not solved)"
