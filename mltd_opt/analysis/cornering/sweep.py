@@ -23,7 +23,8 @@ from mltd_opt.analysis.cornering.conditions import (
     validate_condition,
 )
 from mltd_opt.analysis.cornering.limits import limited_status
-from mltd_opt.analysis.cornering.problem import CorneringProblem, zeta_bound_status
+from mltd_opt.analysis.cornering.problem import CorneringProblem
+from mltd_opt.analysis.cornering.reading import zeta_bound_status
 from mltd_opt.analysis.cornering.result import SweepResult
 from mltd_opt.status import Status, ipopt_succeeded
 
