@@ -7,6 +7,7 @@ Ipopt runs with tight tolerances here (1e-13): with the package's defaults it st
 from __future__ import annotations
 
 import csv
+import functools
 
 import numpy as np
 import pytest
@@ -298,3 +299,50 @@ def test_screened_reasons_vectorised():
     assert list(why) == [infeasibility_reason(veh, *c) for c in zip(v, ax, mu, m, strict=True)]
     res = mc.sweep(mc.CorneringProblem(veh), v, ax, mu, m)
     assert res.reason[0] == f"{why[0]} (screened, not solved)"
+
+
+@functools.lru_cache(maxsize=1)
+def _serial_with_limits():
+    """Conditions (2000 of a sweep's range, 200 over the whole domain), their bounds and
+    the serial single-block solution, machine limits on."""
+    prob = mc.problem_for(paper_case())
+    rng = np.random.default_rng(23)
+    n = 2000
+    sweep_range = (
+        rng.uniform(20.0, 140.0, n) * KMH_TO_MPS,
+        rng.uniform(-1.0, 1.0, n),
+        rng.uniform(0.75, 1.1, n),
+        rng.uniform(1200.0, 2000.0, n),
+        np.where(rng.random(n) < 0.5, 1.0, -1.0),
+    )
+    v, ax, mu, m, turn = (
+        np.concatenate(c) for c in zip(sweep_range, _domain(200, 29), strict=True)
+    )
+    lo, hi = prob.zeta_bounds
+    z_lo, z_hi = np.where(turn > 0, lo, -hi), np.where(turn > 0, hi, -lo)
+    args = (prob, v, ax, mu, m, z_lo, z_hi, turn)
+    return args, fast.solve_fast(*args, workers=1, block=len(v))
+
+
+@pytest.mark.parametrize("block", [1100, 700, 512])
+def test_parallel_blocks_give_the_serial_result(block):
+    """Blocks solved in two threads (1100: two even blocks, 700 and 512: a ragged last
+    block) give bit for bit the serial single-block result with the machine limits on:
+    each point's solve depends on that point alone, and the C calls share no work arrays."""
+    args, serial = _serial_with_limits()
+    parallel = fast.solve_fast(*args, workers=2, block=block)
+    # certified, proved infeasible and left to Ipopt points all occur
+    assert serial.certified.sum() > 1500 and np.any(serial.infeasible > 0)
+    assert np.any(~serial.certified & (serial.infeasible == 0))
+    for name in ("ay_mps2", "zeta", "certified", "limited", "candidate", "active"):
+        assert np.array_equal(getattr(serial, name), getattr(parallel, name), equal_nan=True)
+    for name in ("binding", "infeasible"):
+        assert np.array_equal(getattr(serial, name), getattr(parallel, name))
+    assert serial.rows == parallel.rows and serial.limit_of == parallel.limit_of
+
+
+def test_block_and_worker_counts_are_checked():
+    """A block or worker count below one is refused with a message naming both."""
+    prob = _problem()
+    with pytest.raises(ValueError, match="at least 1"):
+        fast.solve_fast(prob, [20.0], [0.0], [1.0], [1500.0], [-1.0], [1.0], workers=0)

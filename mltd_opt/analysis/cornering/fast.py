@@ -52,6 +52,8 @@ the fast path (the same reliance on finding each candidate's root as the certifi
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -70,7 +72,7 @@ _FEAS = 1e-9  # largest violation of a certified point (scaled rows)
 _MULT = -1e-12  # smallest multiplier of a certified point (the regulariser's are ~1e-9)
 _ACTIVE = 1e-8  # a multiplier above this makes the point "limited" (zeta bound, machine limit)
 _MAX_ITER = 20  # Newton iterations per candidate (converged ones need <= 14 here)
-_CHUNK = 32768  # points per block (bounds the working memory; fewer Python-level calls)
+BLOCK = 32768  # points per block (bounds the working memory; fewer Python-level calls)
 # further starts (a_y as a fraction of min(1.1 mu g, v^2/L), zeta as one of its range) of the
 # candidates of a relaxation before it is taken to have no feasible KKT point
 _STARTS = ((0.5, 0.5), (0.9, 0.25), (0.9, 0.75), (0.25, 0.5))
@@ -481,7 +483,16 @@ def _solve_block(kernel, p, lo, hi):
 
 
 def solve_fast(
-    problem, speed_mps, ax_mps2, mu, mass_kg, zeta_lo, zeta_hi, turn=1.0
+    problem,
+    speed_mps,
+    ax_mps2,
+    mu,
+    mass_kg,
+    zeta_lo,
+    zeta_hi,
+    turn=1.0,
+    workers: int | None = None,
+    block: int = BLOCK,
 ) -> FastSolution:
     """Solve the max-a_y problem at n points by candidate active sets (left-turn frame).
 
@@ -497,6 +508,12 @@ def solve_fast(
         zeta bounds of each point in the left-turn frame [-] (equal: fixed zeta).
     turn : float or ndarray
         +1 (left) or -1 (right) per point: the machine limits are not mirror-symmetric.
+    workers : int, optional
+        Threads solving the blocks in parallel (default ``os.cpu_count()``; at most one a
+        block). The kernel's C calls release the GIL and share no mutable state, and every
+        point's result depends on that point alone: the results are the same for any count.
+    block : int
+        Points per block (bounds the working memory) [-].
 
     Returns
     -------
@@ -509,10 +526,19 @@ def solve_fast(
     p = np.column_stack([np.asarray(a, float) + np.zeros(n) for a in cols])
     lo = np.asarray(zeta_lo, float) + np.zeros(n)
     hi = np.asarray(zeta_hi, float) + np.zeros(n)
-    parts = [
-        _solve_block(kn, p[s : s + _CHUNK], lo[s : s + _CHUNK], hi[s : s + _CHUNK])
-        for s in range(0, n, _CHUNK)
-    ]
+    if block < 1 or (workers is not None and workers < 1):
+        raise ValueError(f"workers ({workers}) and block ({block}) must be at least 1")
+    starts = range(0, n, block)
+    count = min(workers or os.cpu_count() or 1, len(starts))
+
+    def solve(s):
+        return _solve_block(kn, p[s : s + block], lo[s : s + block], hi[s : s + block])
+
+    if count > 1:
+        with ThreadPoolExecutor(count, thread_name_prefix="mltd-fast") as pool:
+            parts = list(pool.map(solve, starts))
+    else:
+        parts = [solve(s) for s in starts]
     if not parts:
         e = np.zeros(0)
         c0 = np.zeros((0, kn.nc), bool)

@@ -16,50 +16,54 @@ DRIVER = r"""
 #define OFF_F %(off_f)d
 #define NP %(np)d
 
-static casadi_real w_[%(w)d + 1]; static casadi_int iw_[%(iw)d + 1];
+/* the generated functions' work arrays: one per exported call (on its stack), so calls in
+   parallel threads share no mutable state */
+typedef struct { casadi_real w[%(w)d + 1]; casadi_int iw[%(iw)d + 1]; } work_t;
 #define NB %(nb)d
 typedef int (*row_fn)(const casadi_real**, casadi_real**, casadi_int*, casadi_real*, int);
 /* the base rows together (row b at 6 b: c, c_a, c_z, c_aa, c_az, c_zz; then the objective's
    six at 6 NB), and per machine-limit row j its six then the objective's six (at
    ROW_FULL[j - NB]); with and without Hessians */
-static row_fn ROW_FULL[NC - NB + 1] = {%(full)s};
-static row_fn ROW_LIGHT[NC - NB + 1] = {%(light)s};
+static row_fn const ROW_FULL[NC - NB + 1] = {%(full)s};
+static row_fn const ROW_LIGHT[NC - NB + 1] = {%(light)s};
 
 /* one point's outputs; without second derivatives (zeros there) unless "second" */
-static int eval1(const double* xr, const double* p, double* o, int second) {
+static int eval1(work_t* wk, const double* xr, const double* p, double* o, int second) {
   const casadi_real* arg[%(arg)d + 1]; casadi_real* res[%(res)d + 1];
   arg[0] = xr; arg[1] = p; res[0] = o;
-  if (second) return mltd_corner_fast(arg, res, iw_, w_, 0);
-  return mltd_corner_fast_light(arg, res, iw_, w_, 0);
+  if (second) return mltd_corner_fast(arg, res, wk->iw, wk->w, 0);
+  return mltd_corner_fast_light(arg, res, wk->iw, wk->w, 0);
 }
 
 int mltd_corner_fast_many(long n, const double* xr, const double* p, double* out, int second) {
   long i;
-  for (i = 0; i < n; ++i) if (eval1(xr + 2 * i, p + NP * i, out + NOUT * i, second)) return 1;
+  work_t wk;
+  for (i = 0; i < n; ++i)
+    if (eval1(&wk, xr + 2 * i, p + NP * i, out + NOUT * i, second)) return 1;
   return 0;
 }
 
-static int call(row_fn fn, const double* xr, const double* p, double* o) {
+static int call(work_t* wk, row_fn fn, const double* xr, const double* p, double* o) {
   const casadi_real* arg[%(arg)d + 1]; casadi_real* res[%(res)d + 1];
   arg[0] = xr; arg[1] = p; res[0] = o;
-  return fn(arg, res, iw_, w_, 0);
+  return fn(arg, res, wk->iw, wk->w, 0);
 }
 
 /* row j's six values into o6 and the objective's into of; "base" caches the base rows'
    evaluation at this iterate (*have_base) */
-static int eval_row(int j, const double* xr, const double* p, int second, double* base,
-                    int* have_base, double* o6, double* of) {
+static int eval_row(work_t* wk, int j, const double* xr, const double* p, int second,
+                    double* base, int* have_base, double* o6, double* of) {
   int k;
   double lim[12];
   if (j < NB) {
     if (!*have_base) {
-      if (call(second ? mltd_corner_base : mltd_corner_base_light, xr, p, base)) return 1;
+      if (call(wk, second ? mltd_corner_base : mltd_corner_base_light, xr, p, base)) return 1;
       *have_base = 1;
     }
     for (k = 0; k < 6; ++k) { o6[k] = base[6 * j + k]; of[k] = base[6 * NB + k]; }
     return 0;
   }
-  if (call((second ? ROW_FULL : ROW_LIGHT)[j - NB], xr, p, lim)) return 1;
+  if (call(wk, (second ? ROW_FULL : ROW_LIGHT)[j - NB], xr, p, lim)) return 1;
   for (k = 0; k < 6; ++k) { o6[k] = lim[k]; of[k] = lim[6 + k]; }
   return 0;
 }
@@ -67,14 +71,15 @@ static int eval_row(int j, const double* xr, const double* p, int second, double
 /* the base rows' values and first derivatives at n points (6 NB + 6 outputs each) */
 int mltd_corner_base_many(long n, const double* xr, const double* p, double* out) {
   long i;
+  work_t wk;
   for (i = 0; i < n; ++i)
-    if (call(mltd_corner_base_light, xr + 2 * i, p + NP * i, out + (6 * NB + 6) * i)) return 1;
+    if (call(&wk, mltd_corner_base_light, xr + 2 * i, p + NP * i, out + (6 * NB + 6) * i)) return 1;
   return 0;
 }
 
 /* every row's value, the circles' arguments and f (no derivatives) */
-static int eval_values(const double* xr, const double* p, double* v) {
-  return call(mltd_corner_values, xr, p, v);
+static int eval_values(work_t* wk, const double* xr, const double* p, double* v) {
+  return call(wk, mltd_corner_values, xr, p, v);
 }
 
 /* one KKT equation from its row's outputs o (and the objective's of): 0 row at its bound,
@@ -105,6 +110,7 @@ int mltd_corner_fast_newton(long n, const double* p, const int* spec, const doub
                             double* az, double* out, int* conv, int max_iter,
                             double a_max) {
   long i; int it, k;
+  work_t wk;
   double o1[6], o2[6], of[6], g1[6], g2[6], gf[6], vals[NC + 3], base[6 * NB + 6];
   for (i = 0; i < n; ++i) {
     double a = az[2 * i], z = az[2 * i + 1], ag = NAN, zg = NAN, sa = 0.0, sz = 0.0;
@@ -118,9 +124,9 @@ int mltd_corner_fast_newton(long n, const double* p, const int* spec, const doub
     for (it = 0; it < max_iter; ++it) {
       double xr[2] = {a, z}, r1, g1a, g1z, r2, g2a, g2z, det, da, dz, res, sc;
       int have_base = 0;
-      if (eval_row(s[1], xr, pi, second, base, &have_base, o1, of)) return 1;
+      if (eval_row(&wk, s[1], xr, pi, second, base, &have_base, o1, of)) return 1;
       if (two_rows) {
-        if (eval_row(s[3], xr, pi, second, base, &have_base, o2, of)) return 1;
+        if (eval_row(&wk, s[3], xr, pi, second, base, &have_base, o2, of)) return 1;
       } else for (k = 0; k < 6; ++k) o2[k] = o1[k];
       equation(o1, of, s[0], z, lo, hi, &r1, &g1a, &g1z);
       equation(o2, of, s[2], z, lo, hi, &r2, &g2a, &g2z);
@@ -153,7 +159,7 @@ int mltd_corner_fast_newton(long n, const double* p, const int* spec, const doub
     if (isnan(ag)) continue;
     {
       double xr[2] = {ag, zg};
-      if (eval_values(xr, pi, vals)) return 1;
+      if (eval_values(&wk, xr, pi, vals)) return 1;
       for (k = 0; k < NC; ++k) oi[k] = vals[k];
       oi[OFF_F - 2] = vals[NC]; oi[OFF_F - 1] = vals[NC + 1];
       for (k = 0; k < 6; ++k) oi[OFF_F + k] = gf[k];

@@ -17,6 +17,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+import threading
 from functools import lru_cache
 from pathlib import Path
 
@@ -397,7 +398,12 @@ class Kernel:
         self.off_f, self.nout = lay["off_f"], lay["nout"]
         #: point evaluations so far (a work count independent of the machine's load)
         self.evaluations = 0
+        self._count_lock = threading.Lock()  # calls from parallel threads add to the count
         self.stationary = tuple(range(self.nc)) if stationary is None else tuple(stationary)
+
+    def _count(self, n: int) -> None:
+        with self._count_lock:
+            self.evaluations += n
 
     def __call__(self, a, z, p, second: bool = True):
         """Kernel outputs at the points.
@@ -420,7 +426,7 @@ class Kernel:
         xr = np.ascontiguousarray(np.column_stack([a, z]), float)
         pc = np.ascontiguousarray(p, float)
         out = np.empty((a.size, self.nout))
-        self.evaluations += a.size
+        self._count(a.size)
         self._many(
             a.size,
             xr.ctypes.data_as(_DP),
@@ -449,7 +455,7 @@ class Kernel:
         xr = np.ascontiguousarray(np.column_stack([a, z]), float)
         pc = np.ascontiguousarray(p, float)
         out = np.empty((a.size, 6 * len(BASE_ROWS) + 6))
-        self.evaluations += a.size
+        self._count(a.size)
         self._base(a.size, xr.ctypes.data_as(_DP), pc.ctypes.data_as(_DP), out.ctypes.data_as(_DP))
         return out
 
@@ -492,7 +498,7 @@ class Kernel:
             max_iter,
             5.0 * self.gravity,
         )
-        self.evaluations += int(np.abs(conv).sum())
+        self._count(int(np.abs(conv).sum()))
         return az[:, 0], az[:, 1], conv > 0, out
 
 
