@@ -82,7 +82,6 @@ from __future__ import annotations
 import functools
 
 import numpy as np
-from scipy.interpolate import RegularGridInterpolator
 
 from mltd_opt.machines._checks import check_scalar
 from mltd_opt.machines.data_files import leaf_inverter_table_15x15, leaf_motor_table_15x15
@@ -238,6 +237,8 @@ def _bilinear(table, values, torque_nm, speed_rpm):
     """Bilinear interpolation of ``values`` on a table's grid; NaN outside the envelope."""
     speed_grid, torque_grid, eta = table
     data = np.where(eta > 0, values, np.nan)
+    from scipy.interpolate import RegularGridInterpolator  # ~0.35 s to import: used here only
+
     interp = RegularGridInterpolator((speed_grid, torque_grid), data, bounds_error=False)
     points = np.stack(np.broadcast_arrays(speed_rpm, torque_nm), axis=-1)
     return interp(points.reshape(-1, 2)).reshape(points.shape[:-1])

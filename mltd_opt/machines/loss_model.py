@@ -31,7 +31,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import nnls
 
 import mltd_opt.numeric as mnp
 from mltd_opt.machines._checks import check_scalar
@@ -205,6 +204,8 @@ def fit_loss_model(
     if weights is None:
         weights = 1.0 / (np.abs(torque * omega) + loss)
     wts = np.asarray(weights, dtype=float).ravel()
+    from scipy.optimize import nnls  # ~0.25-0.5 s to import: only where a map is fitted
+
     coeffs, _ = nnls(basis * wts[:, None], loss * wts)
     return LossModel(tuple(coeffs), exps, torque_ref_nm, speed_ref_radps, source)
 
