@@ -32,11 +32,11 @@ from mltd_opt.units import KMH_TO_MPS
 
 __all__ = ["register", "run", "write_parquet", "BYTES_PER_POINT", "POINTS_PER_S"]
 
-#: Memory held per point until the file is written (result arrays and one row dict) [B]:
-#: tracemalloc's peak on a 10,000-point sweep was 491 B a point (7 columns); doubled for the
-#: columns results gain and the CSV writer's buffers. The fast path works in blocks of a few
-#: thousand points, so its working memory does not grow with n (tracemalloc's peak of a fast
-#: 100,000-point sweep: 592 B a point).
+#: Memory held per point until the file is written (result arrays, columns) [B]: tracemalloc's
+#: peak of ``mltd-opt sweep --out FILE.parquet`` (fast path, two threads of 32,768-point
+#: blocks) was 135 MB at 100,000 points and 307 MB at 400,000, i.e. ~77 MB of block working
+#: memory (constant in n) and 574 B a point; pyarrow's buffers are not traced. 1,024 B a point
+#: covers both from ~170,000 points up (below that the budget is far from any limit).
 BYTES_PER_POINT = 1024.0
 #: Throughput on a 2-core machine [points/s] (``make bench``), per solver.
 POINTS_PER_S = {"ipopt": 1500.0, "fast": 30_000.0}
