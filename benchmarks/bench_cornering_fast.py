@@ -6,7 +6,8 @@
   through ``cornering.sweep`` (screen, fast solve, Ipopt for what it cannot certify); Ipopt
   (``solver="ipopt"``) and the paper's algorithm only on a subsample, extrapolated (linear in
   n: both solve point by point or in fixed-size batches), as ratios in the same run;
-* memory per point (tracemalloc's peak during a fast sweep);
+* ``solve_fast`` with one thread against all cores (the blocks in parallel threads);
+* memory per point (tracemalloc's peak during a fast sweep at two sizes);
 * ``mltd-opt sweep ... --out FILE.parquet`` in a subprocess (interpreter start-up included)
   for 10k and 1M points.
 
@@ -27,6 +28,7 @@ import numpy as np
 
 from benchmarks import row
 from mltd_opt.analysis import cornering as mc
+from mltd_opt.analysis.cornering.fast import solve_fast
 from mltd_opt.config import paper_case
 from mltd_opt.units import KMH_TO_MPS
 
@@ -97,16 +99,52 @@ def bench_fast_vs_ipopt_vs_paper(quick: bool) -> list[dict]:
 
 
 def bench_memory_per_point(quick: bool) -> list[dict]:
-    """tracemalloc's peak during a fast sweep, per point."""
+    """tracemalloc's peak during a fast sweep at n and 3n points: per point and constant.
+
+    The blocks' working memory (one block a thread) does not grow with n, so the peak over
+    one size mixes it with the per-point memory; two sizes separate them.
+    """
     prob = mc.problem_for(paper_case())
     n = 20_000 if quick else 100_000
-    pts = _points(n, 3)
     mc.sweep(prob, *_points(100, 4))
-    tracemalloc.start()
-    mc.sweep(prob, *pts)
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    return [row("fast sweep memory", peak / n, "B/point", f"tracemalloc peak over {n:,} points")]
+    peaks = []
+    for size in (n, 3 * n):
+        pts = _points(size, 3)
+        tracemalloc.start()
+        mc.sweep(prob, *pts)
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    slope = (peaks[1] - peaks[0]) / (2 * n)
+    const = peaks[0] - slope * n
+    detail = (
+        f"tracemalloc peak {peaks[0] / 1e6:.0f} MB at {n:,} points ({peaks[0] / n:.0f} B a "
+        f"point), {peaks[1] / 1e6:.0f} MB at {3 * n:,}: {const / 1e6:.0f} MB of block working "
+        "memory (constant in n) and the rest per point"
+    )
+    return [row("fast sweep memory", slope, "B/point", detail)]
+
+
+def bench_threads(quick: bool) -> list[dict]:
+    """``solve_fast`` with one thread and with all cores on the same points (machine limits).
+
+    The process's CPU time over the wall time shows how much the threads overlapped (the
+    machine is shared: a busy core shows as a ratio near 1).
+    """
+    prob = mc.problem_for(paper_case())
+    n = 65_536 if quick else 262_144
+    v, ax, mu, m = _points(n, 5)
+    lo, hi = prob.zeta_bounds
+    args = (prob, v, ax, mu, m, np.full(n, lo), np.full(n, hi))
+    solve_fast(*args[:1], *(a[:100] for a in args[1:]))  # kernel built before timing
+    rows = []
+    for workers in (1, None):
+        c0 = time.process_time()
+        dt, _ = _timed(lambda workers=workers: solve_fast(*args, workers=workers))
+        cpu = (time.process_time() - c0) / dt
+        tag = "1 thread" if workers == 1 else f"{os.cpu_count()} threads"
+        detail = f"{n:,} points in {dt:.2f} s, CPU time / wall time {cpu:.2f}; {_load()}"
+        rows.append(row(f"solve_fast {tag}, machine limits", n / dt, "points/s", detail))
+    return rows
 
 
 def _cli(n_speed, n_mu, n_ax, out: Path) -> tuple[float, str]:
@@ -142,4 +180,9 @@ def bench_cli_end_to_end(quick: bool) -> list[dict]:
     return rows
 
 
-BENCHMARKS = [bench_fast_vs_ipopt_vs_paper, bench_memory_per_point, bench_cli_end_to_end]
+BENCHMARKS = [
+    bench_fast_vs_ipopt_vs_paper,
+    bench_threads,
+    bench_memory_per_point,
+    bench_cli_end_to_end,
+]
