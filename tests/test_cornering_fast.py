@@ -303,11 +303,11 @@ def test_screened_reasons_vectorised():
 
 @functools.lru_cache(maxsize=1)
 def _serial_with_limits():
-    """Conditions (2000 of a sweep's range, 200 over the whole domain), their bounds and
+    """Conditions (2001 of a sweep's range, 200 over the whole domain), their bounds and
     the serial single-block solution, machine limits on."""
     prob = mc.problem_for(paper_case())
     rng = np.random.default_rng(23)
-    n = 2000
+    n = 2001
     sweep_range = (
         rng.uniform(20.0, 140.0, n) * KMH_TO_MPS,
         rng.uniform(-1.0, 1.0, n),
@@ -324,11 +324,12 @@ def _serial_with_limits():
     return args, fast.solve_fast(*args, workers=1, block=len(v))
 
 
-@pytest.mark.parametrize("block", [1100, 700, 512])
+@pytest.mark.parametrize("block", [1101, 700, 512])
 def test_parallel_blocks_give_the_serial_result(block):
-    """Blocks solved in two threads (1100: two even blocks, 700 and 512: a ragged last
-    block) give bit for bit the serial single-block result with the machine limits on:
-    each point's solve depends on that point alone, and the C calls share no work arrays."""
+    """Blocks solved in two threads (2201 points in blocks of at most 1101, 700, 512: 2, 4
+    and 5 blocks, each with a ragged last block) give bit for bit the serial single-block
+    result with the machine limits on: each point's solve depends on that point alone, and
+    the C calls share no work arrays."""
     args, serial = _serial_with_limits()
     parallel = fast.solve_fast(*args, workers=2, block=block)
     # certified, proved infeasible and left to Ipopt points all occur

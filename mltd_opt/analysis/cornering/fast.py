@@ -73,6 +73,7 @@ _MULT = -1e-12  # smallest multiplier of a certified point (the regulariser's ar
 _ACTIVE = 1e-8  # a multiplier above this makes the point "limited" (zeta bound, machine limit)
 _MAX_ITER = 20  # Newton iterations per candidate (converged ones need <= 14 here)
 BLOCK = 32768  # points per block (bounds the working memory; fewer Python-level calls)
+_MIN_BLOCK = 4096  # points per block at least where a balanced split would be smaller
 # further starts (a_y as a fraction of min(1.1 mu g, v^2/L), zeta as one of its range) of the
 # candidates of a relaxation before it is taken to have no feasible KKT point
 _STARTS = ((0.5, 0.5), (0.9, 0.25), (0.9, 0.75), (0.25, 0.5))
@@ -513,7 +514,9 @@ def solve_fast(
         block). The kernel's C calls release the GIL and share no mutable state, and every
         point's result depends on that point alone: the results are the same for any count.
     block : int
-        Points per block (bounds the working memory) [-].
+        Points per block at most (bounds the working memory) [-]; the points are split into
+        equal blocks, as many as a multiple of the threads (the result does not depend on
+        the split).
 
     Returns
     -------
@@ -528,11 +531,17 @@ def solve_fast(
     hi = np.asarray(zeta_hi, float) + np.zeros(n)
     if block < 1 or (workers is not None and workers < 1):
         raise ValueError(f"workers ({workers}) and block ({block}) must be at least 1")
-    starts = range(0, n, block)
-    count = min(workers or os.cpu_count() or 1, len(starts))
+    threads = workers or os.cpu_count() or 1
+    # as many blocks of at most `block` points as a multiple of the threads, of equal size
+    # (the threads finish together), at least _MIN_BLOCK points each where block allows
+    blocks = -(-n // block)
+    blocks = -(-blocks // threads) * threads
+    size = max(-(-n // blocks), min(block, _MIN_BLOCK)) if n else block
+    starts = range(0, n, size)
+    count = min(threads, len(starts))
 
     def solve(s):
-        return _solve_block(kn, p[s : s + block], lo[s : s + block], hi[s : s + block])
+        return _solve_block(kn, p[s : s + size], lo[s : s + size], hi[s : s + size])
 
     if count > 1:
         with ThreadPoolExecutor(count, thread_name_prefix="mltd-fast") as pool:
