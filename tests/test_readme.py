@@ -57,7 +57,16 @@ def test_readme_example_runs(tmp_path, monkeypatch):
 def test_readme_shows_commands():
     """The command-line section is found (and covers the main commands)."""
     names = {shlex.split(c)[1] for c in COMMANDS}
-    assert {"corner", "sweep", "powertrain", "energy", "doe", "reproduce"} <= names
+    assert {
+        "corner",
+        "sweep",
+        "powertrain",
+        "energy",
+        "doe",
+        "reproduce",
+        "compare",
+        "cycle",
+    } <= names
 
 
 @pytest.mark.parametrize(
