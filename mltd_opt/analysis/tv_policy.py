@@ -51,6 +51,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mltd_opt import tyre as tyres
+from mltd_opt.analysis.cruise_points import machine_powers
 from mltd_opt.drivetrain import traction_machine_names
 from mltd_opt.vehicle import cornering_state, road_loads
 
@@ -161,11 +162,8 @@ def machine_input_w(dt, op) -> np.ndarray:
     ndarray
         Sum of the machines' electrical powers [W] (negative: generating).
     """
-    machines = dt.electric_machines
-    return sum(
-        np.asarray(machines[k].electrical_power_w(op.torque[k], op.speed[k]), float)
-        for k in op.torque
-    )
+    electrical, _ = machine_powers(dt.electric_machines, op.torque, op.speed)
+    return sum(electrical.values())
 
 
 def _actuator_ok(dt, op) -> np.ndarray:
