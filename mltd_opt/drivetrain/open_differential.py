@@ -16,6 +16,7 @@ from typing import Any, ClassVar
 
 from mltd_opt import schema
 from mltd_opt.drivetrain.base import Drivetrain, DrivetrainOperatingPoint, traction_motor
+from mltd_opt.drivetrain.vectoring_common import ReductionSection
 from mltd_opt.generated import open_differential as _g
 from mltd_opt.machines import ElectricMachine
 
@@ -25,36 +26,13 @@ KIND = "open_differential"
 
 
 @dataclass(frozen=True)
-class OpenDifferentialSection:
+class OpenDifferentialSection(ReductionSection):
     """The open differential's fields: ``[drivetrain]`` with ``kind = "open_differential"``."""
 
     motor_ratio: float = schema.number(
         "-", 1.0, 30.0, "reduction M to the differential case, r_m", default=7.94
     )
-    efficiency: float = schema.number("-", 0.5, 1.0, "transmission efficiency eta_t", default=0.97)
     kind: str = KIND
-
-    LEGACY_TABLES: ClassVar[dict] = {}
-
-    @classmethod
-    def build(cls, table: dict, where: str, error: type) -> OpenDifferentialSection:
-        """Validate the fields and build the section.
-
-        Parameters
-        ----------
-        table : dict
-            ``motor_ratio`` and ``efficiency`` (each optional).
-        where : str
-            Dotted path of the table for messages.
-        error : type
-            Exception class raised.
-
-        Returns
-        -------
-        OpenDifferentialSection
-            The validated section.
-        """
-        return schema.build(cls, table, where, error=error)
 
 
 @dataclass(frozen=True)
