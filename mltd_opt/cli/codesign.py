@@ -10,6 +10,8 @@ and their energy at the co-design's scenarios is in ``mltd-opt compare``).
 
 from __future__ import annotations
 
+import argparse
+
 from mltd_opt.cli.common import command, finish, load_cfg, print_json, require_mltd
 
 __all__ = ["register", "run"]
@@ -31,11 +33,12 @@ def run(ns) -> int:
         0 when the optimisation converged, else 1 (2 for a drivetrain kind other than the
         MLTD, see :func:`~mltd_opt.cli.common.require_mltd`).
     """
+    from mltd_opt.codesign.duty import DEFAULT_DUTY
     from mltd_opt.paper.codesign_section import codesign_cli_payload
 
     cfg = load_cfg(ns)
     require_mltd(cfg, "codesign", "co-optimises the MLTD's k_r, k_l, r_m and DM rating")
-    d = codesign_cli_payload(cfg, ns.scenarios, duty=ns.duty)
+    d = codesign_cli_payload(cfg, ns.scenarios, duty=ns.duty or DEFAULT_DUTY)
     status = str(d.get("status", "failed"))
     reason = str(d.get("reason", "") or d.get("codesign_status", "") or "")
     d["status"], d["reason"] = status, d.get("reason", reason if status != "ok" else "")
@@ -63,17 +66,31 @@ def run(ns) -> int:
     return finish("codesign", status, reason)
 
 
+def _duty(text: str) -> str:
+    """``--duty``'s value, checked against :data:`mltd_opt.codesign.duty.DUTIES`.
+
+    Imported when ``codesign`` parses its options, not when any command builds the parser (the
+    co-design package costs about 0.45 s to import).
+    """
+    from mltd_opt.codesign.duty import DUTIES
+
+    if text not in DUTIES:
+        raise argparse.ArgumentTypeError(
+            f"invalid choice: {text!r} (choose from {', '.join(map(repr, DUTIES))})"
+        )
+    return text
+
+
 def _arguments(p) -> None:
     """The options of ``codesign`` (``p``: its parser)."""
-    from mltd_opt.codesign.duty import DEFAULT_DUTY, DUTIES
-
     p.add_argument(
         "--scenarios", help="scenario TOML file (default: the shipped scenarios_default.toml)"
     )
     p.add_argument(
         "--duty",
-        choices=DUTIES,
-        default=DEFAULT_DUTY,
+        type=_duty,
+        default=None,
+        metavar="{drives,file}",
         help="where the energy weights come from: 'drives' (default: the distance shares of "
         "the 28 real drives, UDDS and HWFET per speed x |a_y| x a_x band, min_energy policy) "
         "or 'file' (the scenario file's speeds x turns); the file always gives the "
