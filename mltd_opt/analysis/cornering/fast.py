@@ -23,13 +23,17 @@ arguments non-negative), has non-negative multipliers and the best objective
 
 Not every candidate is solved everywhere: the candidates of a *relaxation* (a subset of the
 rows, with or without the zeta bounds) are solved first, starting from the front row alone with
-zeta free; where the relaxation's best point violates a row or a bound, that joins and the
-enlarged relaxation's candidates are solved (each candidate once per point). A relaxation's
+zeta free; where the relaxation's best point violates rows or a bound, the most violated row
+joins (the bounds where only they are violated; one at a time, since the candidates are pairs
+and rows joining together multiply them) and the enlarged relaxation's candidates are solved
+(each candidate once per point). A relaxation's
 best point that is feasible for every row and bound is the optimum, since the relaxation's
 feasible set contains the problem's. Points no candidate certifies go to Ipopt
 (:func:`~mltd_opt.analysis.cornering.sweep.sweep`). The first-order conditions are necessary,
 not sufficient: the enumeration finds each candidate's root from one start (two for a vertex
-with the turn radius), which is why Ipopt cross-checks (``sweep(..., cross_check=N)``).
+with the turn radius), which is why Ipopt cross-checks (``sweep(..., cross_check=N)``). The
+enumeration runs point by point in C (:meth:`~.fast_kernel.Kernel.solve`, the driver of
+:mod:`~.fast_driver`): this module defines its candidates, masks, starts and tolerances.
 
 Machine limits (a problem with a drivetrain and ``machine_limits``): the drivetrain's limit
 rows are more rows of ``c``, each finite side one smooth row (``m_torque_upper`` = 1 - T_m/T_max
@@ -55,10 +59,12 @@ from __future__ import annotations
 import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import lru_cache
 from itertools import combinations
 
 import numpy as np
 
+from mltd_opt.analysis.cornering.fast_driver import ACTIVE as _ACTIVE
 from mltd_opt.analysis.cornering.fast_kernel import BASE_ROWS, kernel
 from mltd_opt.tyre import FrictionCircle
 
@@ -68,9 +74,6 @@ _NO_LIMITS = ("",) * len(BASE_ROWS)
 _RADIUS = BASE_ROWS.index("turn_radius_below_wheelbase")
 _CIRCLES = 3 << BASE_ROWS.index("friction_circle_front_left")  # both front circles at y = 0
 _FIRST = 1 << 0  # the first relaxation: the front row alone, zeta free
-_FEAS = 1e-9  # largest violation of a certified point (scaled rows)
-_MULT = -1e-12  # smallest multiplier of a certified point (the regulariser's are ~1e-9)
-_ACTIVE = 1e-8  # a multiplier above this makes the point "limited" (zeta bound, machine limit)
 _MAX_ITER = 20  # Newton iterations per candidate (converged ones need <= 14 here)
 BLOCK = 32768  # points per block (bounds the working memory; fewer Python-level calls)
 _MIN_BLOCK = 4096  # points per block at least where a balanced split would be smaller
@@ -184,303 +187,47 @@ class FastSolution:
     limit_of: tuple = _NO_LIMITS
 
 
-def _newton(kernel, cand, a, z, p, lo, hi):
-    """Newton on every (candidate, point) pair in C; returns (a, z, converged, outputs)."""
-    (k1, r1), (k2, r2) = cand
-    spec = np.column_stack([k1, r1, k2, r2])
-    return kernel.newton(spec, a, z, p, lo, hi, _MAX_ITER)
+@lru_cache(maxsize=8)
+def _table(nc: int, stationary: tuple):
+    """The kernel's candidate table: every candidate over all rows, then the further starts'.
 
-
-def _front_start(kernel, p, lo, hi, a_small):
-    """A start on the front row inside both circles: its root with the balanced split.
-
-    The split F_xl : F_xr = F_zfl : F_zfr (zeta = (F_zfr - F_zfl)/(F_zfr + F_zfl), the loads
-    from the wheel-lift rows) maximises the front circles' lateral capacity for the drive
-    force; it is updated with a_y while a Newton step in a_y walks the front row to zero
-    (halving back where a step leaves the circles).
-
-    Returns
-    -------
-    tuple
-        (a_y, zeta) per point; a_y is NaN where no start was found.
+    The enumeration in C filters it per relaxation (a candidate joins where its rows are the
+    relaxation's, its stationarity where the row is stationary, its zeta bound where the
+    bounds are in); filtering keeps the order of :func:`candidates` over the relaxation's
+    rows, and the further starts (:data:`_STARTS`) follow for every pair and bound
+    candidate. Each candidate's key is the index in ``candidates()`` of its two equations.
     """
-    a, z = a_small.copy(), np.clip(0.0, lo, hi)
-    a_good = np.full(a.size, np.nan)
-    step = np.zeros(a.size)
-    live = np.arange(a.size)
-    for _ in range(15):
-        o = kernel.base(a[live], z[live], p[live])  # row b's value at 6 b, d/da_y next
-        c, c_a = o[:, 0], o[:, 1]
-        fl, fr = o[:, 6 * 2], o[:, 6 * 3]
-        ok = np.isfinite(c) & np.isfinite(c_a) & (c_a < 0)
-        with np.errstate(all="ignore"):
-            da = np.clip(-c / c_a, -2.0, 2.0)
-            zb = np.clip(np.nan_to_num((fr - fl) / (fr + fl)), lo[live], hi[live])
-        # the loads are finite outside the circles too: the split follows them everywhere
-        st = np.where(ok, da, 0.5 * step[live])
-        ag = a_good[live]
-        base = np.where(ok, a[live], np.where(np.isfinite(ag), ag, a[live]))
-        a_good[live] = np.where(ok, a[live], ag)
-        settled = ok & (np.abs(da) < 1e-6) & (np.abs(zb - z[live]) < 1e-6)
-        step[live], z[live] = st, zb
-        a[live] = np.maximum(base + st, 1e-3)
-        live = live[~settled]
-        if live.size == 0:
-            break
-    return np.where(np.isfinite(a_good), a, np.nan), z
-
-
-def _row_roots(kernel, p, z0, a0, rows):
-    """a_y with c_j(a_y, z0) = 0 for each row j (NaN where not found): (nc, n) start values."""
-    n = p.shape[0]
-    out = np.full((kernel.nc, n), np.nan)
-    nr = len(rows)
-    k1 = np.full(nr * n, _ROW)
-    r1 = np.repeat(rows, n)
-    k2 = np.full(nr * n, _ZLO)
-    r2 = np.full(nr * n, -1)
-    zz = np.tile(z0, nr)
-    a, _, conv, _ = _newton(
-        kernel, ((k1, r1), (k2, r2)), np.tile(a0, nr), zz.copy(), np.tile(p, (nr, 1)), zz, zz
-    )
-    out[list(rows)] = np.where(conv, a, np.nan).reshape(nr, n)
-    return out
-
-
-def _multipliers(kernel, out, cand, lo, hi):
-    """KKT multipliers of the candidate's two equations: (signs ok, bound's, rows' (n, 2))."""
-    (k1, r1), (k2, r2) = cand[:2]
-    n = out.shape[0]
-    idx = np.arange(n)
-    fa, fz = out[:, kernel.off_f + 1], out[:, kernel.off_f + 2]
-
-    def grad(row):
-        r_ = np.clip(row, 0, kernel.nc - 1)
-        return out[idx, kernel.off_j + r_], out[idx, kernel.off_j + kernel.nc + r_]
-
-    a1, z1 = grad(r1)
-    a2, z2 = grad(r2)
-    with np.errstate(all="ignore"):
-        lam_single = fa / a1
-        # vertex: [a1 a2; z1 z2] lam = grad f
-        det = a1 * z2 - a2 * z1
-        l1 = (fa * z2 - a2 * fz) / det
-        l2 = (a1 * fz - fa * z1) / det
-        # bound: grad f = lam c' + mu e_z, mu >= 0 at lo, <= 0 at hi (free when lo == hi)
-        mu_b = fz - lam_single * z1
-    is_stat = k2 == _STAT
-    is_vertex = k2 == _ROW
-    is_bound = (k2 == _ZLO) | (k2 == _ZHI)
-    lam1 = np.where(is_vertex, l1, lam_single)
-    lam2 = np.select([is_vertex, is_bound], [l2, mu_b], 0.0)
-    ok = lam1 >= _MULT
-    ok &= ~is_vertex | (lam2 >= _MULT)
-    fixed = lo == hi
-    ok &= ~is_bound | fixed | np.where(k2 == _ZLO, mu_b >= _MULT, mu_b <= -_MULT)
-    ok &= is_stat | is_vertex | is_bound
-    bound_mult = np.where(is_bound & ~fixed, np.abs(mu_b), 0.0)
-    rows_mult = np.column_stack([lam1, np.where(is_vertex, l2, 0.0)])
-    return ok, bound_mult, rows_mult
-
-
-class _Block:
-    """One block of points: each candidate (and each row's start) is solved once per point."""
-
-    def __init__(self, kernel, p, lo, hi):
-        self.kernel, self.p, self.lo, self.hi = kernel, p, lo, hi
-        n = p.shape[0]
-        a0 = np.minimum(0.8 * p[:, 2] * kernel.gravity, p[:, 0] ** 2 / kernel.wheelbase)
-        self.a_small = 0.05 * a0
-        self.a_cap = np.minimum(1.1 * p[:, 2] * kernel.gravity, p[:, 0] ** 2 / kernel.wheelbase)
-        self.a_front, self.z_start = _front_start(kernel, p, lo, hi, self.a_small)
-        self.roots = {0: self.a_front}
-        self.solved: dict = {}  # candidate -> [position of each point's result, results]
-        self.n = n
-
-    def _root(self, row, pts):
-        """Start values: row's root at the start zeta (cached per row)."""
-        if row not in self.roots:
-            self.roots[row] = np.full(self.n, np.nan)
-            self.roots[(row, "done")] = np.zeros(self.n, bool)
-        if row == 0:
-            return self.roots[0][pts]
-        done = self.roots[(row, "done")]
-        new = pts[~done[pts]]
-        if new.size:
-            self.roots[row][new] = _row_roots(
-                self.kernel, self.p[new], self.z_start[new], self.a_small[new], (row,)
-            )[row]
-            done[new] = True
-        return self.roots[row][pts]
-
-    def candidate(self, cand, pts):
-        """(a, z, KKT ok, bound multiplier, rows c, objective) of a candidate at points.
-
-        Each candidate keeps its results only at the points it was solved at (a position per
-        point of the block), so the memory grows with the work done, not with the block.
-        """
-        if cand not in self.solved:
-            self.solved[cand] = [np.full(self.n, -1, np.int32), None]
-        entry = self.solved[cand]
-        pos = entry[0]
-        new = pts[pos[pts] < 0]
-        if new.size:
-            got = self._solve(cand, new)
-            have = entry[1]
-            pos[new] = np.arange(new.size) + (0 if have is None else have["a"].size)
-            entry[1] = got if have is None else {k: np.concatenate([have[k], got[k]]) for k in got}
-        at = pos[pts]
-        return {k: v[at] for k, v in entry[1].items()}
-
-    def _solve(self, cand, pts):
-        (k1, r1), (k2, r2), start = cand
-        m = pts.size
-        lo, hi = self.lo[pts], self.hi[pts]
-        if start >= 2:  # one of the further starts (a fraction of a_cap, of the zeta range)
-            fa, fz = _STARTS[start - 2]
-            a = fa * self.a_cap[pts]
-            z = lo + fz * (hi - lo)
-        else:
-            z = np.clip(0.0, lo, hi) if start else self.z_start[pts].copy()
-            # start at the first row's root; a vertex at the smaller root of its two rows
-            a = self._root(r1, pts)
-            if k2 == _ROW:
-                a = np.fmin(a, self._root(r2, pts))
-            a = np.where(np.isfinite(a) & (a > 0), a, self.a_small[pts])
-        z = lo.copy() if k2 == _ZLO else hi.copy() if k2 == _ZHI else z
-        spec = (np.full(m, k1), np.full(m, r1)), (np.full(m, k2), np.full(m, r2))
-        a, z, conv, out = _newton(self.kernel, spec, a, z, self.p[pts], lo, hi)
-        kn = self.kernel
-        mult_ok, mu_b, lam = _multipliers(kn, out, spec, lo, hi)
-        with np.errstate(invalid="ignore"):
-            inside = np.all(out[:, kn.off_d : kn.off_d + 2] >= -_FEAS, axis=1)
-        c = out[:, kn.off_c : kn.off_c + kn.nc]
-        bits = 1 << np.arange(kn.nc, dtype=np.int64)
-        with np.errstate(invalid="ignore"):
-            viol = ~(c >= -_FEAS) @ bits  # NaN: outside a circle
-            act = (np.abs(c) <= _FEAS) @ bits
-        return dict(
-            a=a,
-            z=z,
-            kkt=conv & mult_ok & inside & (a > 0),
-            mu=mu_b,
-            lam=lam,
-            viol=viol,  # bit j: row j violated by more than 1e-9
-            act=act,  # bit j: row j within 1e-9 of its bound
-            f=out[:, kn.off_f].copy(),  # not a view of all outputs
-        )
-
-    def best(self, pts, rows, bounds, more_starts: bool = False):
-        """The best KKT candidate of the relaxation (rows, bounds) at each point.
-
-        ``more_starts`` adds the vertex and zeta-bound candidates from each of
-        :data:`_STARTS` too.
-        """
-        cands = candidates(rows, bounds, self.kernel.stationary)
-        if more_starts:
-            pairs = [c for c in cands if c[1][0] != _STAT]
-            cands += [(c[0], c[1], 2 + i) for c in pairs for i in range(len(_STARTS))]
-        sols = [self.candidate(c, pts) for c in cands]
-        lo, hi = self.lo[pts], self.hi[pts]
-        rows_mask = sum(1 << r for r in rows)
-        obj = np.full((len(cands), pts.size), np.inf)
-        for i, r in enumerate(sols):
-            ok = r["kkt"] & (r["viol"] & rows_mask == 0)
-            if bounds:
-                ok &= (r["z"] >= lo - 1e-12) & (r["z"] <= hi + 1e-12)
-            obj[i] = np.where(ok, r["f"], np.inf)
-        k, found = _best(obj)
-        pick = {key: np.empty_like(sols[0][key]) for key in ("a", "z", "mu", "lam", "viol", "act")}
-        for i in np.unique(k):
-            at = k == i
-            for key in pick:
-                pick[key][at] = sols[i][key][at]
-        return cands, k, found, pick
-
-
-def _best(obj):
-    """Index of the best candidate per point and whether any exists."""
-    k = np.argmin(obj, axis=0)
-    return k, np.isfinite(obj[k, np.arange(obj.shape[1])])
+    base = candidates(tuple(range(nc)))
+    pairs = [c for c in base if c[1][0] != _STAT]
+    table = base + [(c[0], c[1], 2 + i) for c in pairs for i in range(len(_STARTS))]
+    index = {c[:2]: i for i, c in reversed(list(enumerate(base)))}
+    cand = np.array([[k1, r1, k2, r2, s] for (k1, r1), (k2, r2), s in table], np.intc)
+    key = np.array([index[c[:2]] for c in table], np.intc)
+    flags = np.array([j in stationary for j in range(nc)], np.intc)
+    return cand, key, len(base), flags
 
 
 def _solve_block(kernel, p, lo, hi):
     """Candidates of a growing relaxation per point until its best is feasible for all.
 
     The first relaxation is the front row alone with zeta free; where its best candidate
-    violates a row or a zeta bound, that joins and the point's candidates over the larger set
-    are solved (each candidate once per point), until the best is feasible for every row and
-    bound (then it is the optimum: a relaxation's feasible set contains the problem's) or
-    everything is in.
+    violates rows or a zeta bound, the most violated row (the bounds where only they are)
+    joins and the point's candidates over the larger set are solved (each candidate once per
+    point), until the best is feasible for every row and bound (then it is the optimum: a
+    relaxation's feasible set contains the problem's) or everything is in. Where a
+    relaxation has no KKT point: the adhesion rows and bounds join, then the circles and the
+    radius, then everything. The loop runs per point in C (``Kernel.solve``).
     """
-    n, nc = p.shape[0], kernel.nc
+    nc = kernel.nc
     bounds_bit, adhesion, wider, every = _masks(nc)
-    block = _Block(kernel, p, lo, hi)
-    res_a, res_z = np.full(n, np.nan), np.full(n, np.nan)
-    res_k, res_mu = np.full(n, -1), np.zeros(n)
-    res_act = np.zeros(n, np.int64)
-    res_bind = np.zeros((n, nc), bool)
-    res_infeasible = np.zeros(n, np.int64)
-    had_kkt = np.zeros(n, bool)
     limit_bits = sum(1 << j for j, name in enumerate(kernel.limit_of) if name)
-    all_cands = candidates(tuple(range(nc)))
-    index = {c[:2]: i for i, c in reversed(list(enumerate(all_cands)))}
-    # per candidate its two equations' rows (-1 for stationarity's second and a zeta bound)
-    eq_rows = np.array([[c[0][1], c[1][1] if c[1][0] == _ROW else -1] for c in all_cands])
-    rows_of = np.full(n, _FIRST)
-    pending = np.arange(n)
-    while pending.size:
-        grow = []
-        for mask in np.unique(rows_of[pending]):
-            pts = pending[rows_of[pending] == mask]
-            rows = tuple(r for r in range(nc) if mask >> r & 1)
-            bounded = bool(mask >> bounds_bit & 1)
-            cands, k, found, pick = block.best(pts, rows, bounded)
-            kk = np.array([index[cands[j][:2]] for j in k], int)
-            # a relaxation may count as empty where a smaller one had a feasible KKT point
-            # (the tyre's set is not empty or thin there: the machine limits emptied it)
-            had_kkt[pts] |= found
-            certify = mask & wider == wider and mask & limit_bits
-            if certify and not found.all():
-                # before a relaxation counts as empty: its candidates from further starts
-                nf = ~found
-                c2, k2, f2, p2 = block.best(pts[nf], rows, bounded, more_starts=True)
-                kk[nf] = [index[c2[j][:2]] for j in k2]
-                found[nf] = f2
-                for key in pick:
-                    pick[key][nf] = p2[key]
-            zk = pick["z"]
-            violated = pick["viol"]
-            outside = (zk < lo[pts] - 1e-12) | (zk > hi[pts] + 1e-12)
-            violated = violated | np.where(outside, 1 << bounds_bit, 0)
-            ok = found & (violated == 0)
-            i = pts[ok]
-            res_a[i], res_z[i], res_mu[i] = pick["a"][ok], zk[ok], pick["mu"][ok]
-            kk = kk[ok]
-            res_k[i] = kk
-            res_act[i] = pick["act"][ok]
-            lam = pick["lam"][ok]
-            for e in (0, 1):
-                row = eq_rows[kk, e] if kk.size else np.zeros(0, int)
-                hit = (row >= 0) & (lam[:, e] > _ACTIVE)
-                res_bind[i[hit], row[hit]] = True
-            # nothing found: on to the adhesion rows and bounds, the circles and the radius,
-            # then everything; with everything in and still nothing it stays uncertified
-            fallback = next((m | mask for m in (adhesion, wider) if m | mask != mask), every)
-            more = ~ok & (mask != every)
-            if certify:
-                # a compact relaxation (the tyre rows, the radius, the zeta bounds, the front
-                # circles: the rows' domain) with a machine limit and no feasible KKT point:
-                # no point of it, hence of the problem, is feasible (the machines cannot
-                # deliver the condition)
-                none = ~found & had_kkt[pts]
-                res_infeasible[pts[none]] = mask
-                more &= found
-            rows_of[pts[more]] = np.where(found[more], mask | violated[more], fallback)
-            grow.append(pts[more])
-        pending = np.concatenate(grow) if grow else np.zeros(0, int)
-    active = (res_act[:, None] >> np.arange(nc) & 1).astype(bool)
-    return res_a, res_z, res_k >= 0, res_k, res_mu, active, res_bind, res_infeasible
+    masks = (_FIRST, adhesion, wider, every, limit_bits, bounds_bit)
+    table = _table(nc, kernel.stationary)
+    a, z, k, mu_b, act, bind, infeasible = kernel.solve(
+        p, lo, hi, table, masks, np.array(_STARTS), _MAX_ITER
+    )
+    active = (act[:, None] >> np.arange(nc) & 1).astype(bool)
+    return a, z, k >= 0, k, mu_b, active, bind, infeasible
 
 
 def solve_fast(

@@ -24,7 +24,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from mltd_opt.analysis.cornering.fast_driver import DRIVER as _DRIVER
+from mltd_opt.analysis.cornering import fast_driver
 
 __all__ = [
     "BASE_ROWS",
@@ -294,7 +294,8 @@ def _source(functions: list[ca.Function], nc: int) -> str:
         full=", ".join([f"mltd_corner_r{j}" for j in range(nc - len(BASE_ROWS))] or ["0"]),
         light=", ".join([f"mltd_corner_l{j}" for j in range(nc - len(BASE_ROWS))] or ["0"]),
     )
-    return src + _DRIVER % sizes
+    tolerances = dict(feas=fast_driver.FEAS, mult=fast_driver.MULT, active=fast_driver.ACTIVE)
+    return src + fast_driver.DRIVER % (sizes | tolerances)
 
 
 @lru_cache(maxsize=1)
@@ -339,6 +340,7 @@ def _library(key: str, source) -> Path | None:
 
 _DP = ctypes.POINTER(ctypes.c_double)
 _IP = ctypes.POINTER(ctypes.c_int)
+_LP = ctypes.POINTER(ctypes.c_longlong)
 
 
 class Kernel:
@@ -385,6 +387,30 @@ class Kernel:
             _IP,
             ctypes.c_int,
             ctypes.c_double,
+        ]
+        self._solve = dll.mltd_corner_fast_solve
+        self._solve.argtypes = [
+            ctypes.c_long,
+            _DP,
+            _DP,
+            ctypes.c_int,
+            ctypes.c_int,
+            _IP,
+            _IP,
+            _IP,
+            _DP,
+            _LP,
+            ctypes.c_int,
+            ctypes.c_double,
+            ctypes.c_double,
+            _DP,
+            _DP,
+            _IP,
+            _DP,
+            _LP,
+            ctypes.POINTER(ctypes.c_ubyte),
+            _LP,
+            ctypes.POINTER(ctypes.c_long),
         ]
         self.gravity = gravity_mps2
         self.wheelbase = wheelbase_m
@@ -500,6 +526,74 @@ class Kernel:
         )
         self._count(int(np.abs(conv).sum()))
         return az[:, 0], az[:, 1], conv > 0, out
+
+    def solve(self, p, lo, hi, table, masks, starts, max_iter: int):
+        """The candidate enumeration per point in C (see :mod:`.fast`, which owns its rules).
+
+        Parameters
+        ----------
+        p : ndarray
+            Conditions (n, 5).
+        lo, hi : ndarray
+            zeta bounds (n,) [-].
+        table : tuple
+            (candidates (m, 5) int: kind1, row1, kind2, row2, start; each one's index of its
+            two equations in the base list (m,); the number of base candidates, the further
+            starts' after them; per row 1 where it can bind alone with zeta free).
+        masks : sequence of int
+            Relaxation masks: first, adhesion, wider, everything, the machine-limit rows,
+            and the zeta bounds' bit.
+        starts : ndarray
+            (k, 2) further starts: a_y as a fraction of min(1.1 mu g, v^2/L), zeta as one of
+            its range.
+        max_iter : int
+            Newton iterations per candidate.
+
+        Returns
+        -------
+        tuple
+            (a_y*, zeta*, the winning candidate's key or -1, the zeta bound's multiplier,
+            bits of the rows within 1e-9 of their bound, (n, nc) binding rows, the mask of a
+            relaxation proved empty or 0) per point.
+        """
+        cand, key, nbase, stationary = table
+        n = p.shape[0]
+        pc = np.ascontiguousarray(p, float)
+        lh = np.ascontiguousarray(np.column_stack([lo, hi]), float)
+        st = np.ascontiguousarray(starts, float)
+        mk = np.ascontiguousarray(masks, np.int64)
+        a, z, mu = np.empty(n), np.empty(n), np.empty(n)
+        k = np.empty(n, np.intc)
+        act, infeasible = np.empty(n, np.int64), np.empty(n, np.int64)
+        bind = np.empty((n, self.nc), np.uint8)
+        evals = ctypes.c_long(0)
+        status = self._solve(
+            n,
+            pc.ctypes.data_as(_DP),
+            lh.ctypes.data_as(_DP),
+            cand.shape[0],
+            nbase,
+            cand.ctypes.data_as(_IP),
+            key.ctypes.data_as(_IP),
+            stationary.ctypes.data_as(_IP),
+            st.ctypes.data_as(_DP),
+            mk.ctypes.data_as(_LP),
+            max_iter,
+            self.gravity,
+            self.wheelbase,
+            a.ctypes.data_as(_DP),
+            z.ctypes.data_as(_DP),
+            k.ctypes.data_as(_IP),
+            mu.ctypes.data_as(_DP),
+            act.ctypes.data_as(_LP),
+            bind.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte)),
+            infeasible.ctypes.data_as(_LP),
+            ctypes.byref(evals),
+        )
+        if status:  # 1: a generated function failed, 2: no memory for the candidate cache
+            raise RuntimeError(f"the fast kernel's enumeration failed (status {status})")
+        self._count(evals.value)
+        return a, z, k.astype(int), mu, act, bind.astype(bool), infeasible
 
 
 @lru_cache(maxsize=8)
