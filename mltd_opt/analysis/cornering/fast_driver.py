@@ -4,7 +4,7 @@ It loops over points (evaluation) and runs one KKT system's Newton iteration per
 equations of :mod:`~mltd_opt.analysis.cornering.fast`), calling the row groups CasADi generated
 (:func:`~mltd_opt.analysis.cornering.fast_kernel._kernel_functions`). Placeholders: ``nc``,
 ``nout``, ``off_f``, ``np``, ``nb``, ``w``, ``iw``, ``arg``, ``res``, ``full``, ``light``,
-``feas``, ``mult``, ``active`` (the tolerances, defined here).
+``feas``, ``mult``, ``active``, ``stall`` (the tolerances, defined here).
 """
 
 from mltd_opt.analysis.cornering.limits import _ACTIVE as ACTIVE
@@ -13,6 +13,8 @@ __all__ = ["ACTIVE", "DRIVER", "FEAS", "MULT"]
 
 FEAS = 1e-9  #: largest violation of a certified point (scaled rows)
 MULT = -1e-12  #: smallest multiplier of a certified point (the regulariser's are ~1e-9)
+#: Newton iterations without the residual falling by a tenth before a candidate has no root
+STALL = 4
 
 #: The driver's C source template.
 DRIVER = r"""
@@ -21,6 +23,7 @@ DRIVER = r"""
 #define NOUT %(nout)d
 #define OFF_F %(off_f)d
 #define NP %(np)d
+#define STALL %(stall)d
 
 /* the generated functions' work arrays: one per exported call (on its stack), so calls in
    parallel threads share no mutable state */
@@ -116,7 +119,8 @@ static int newton1(work_t* wk, const double* pi, const int* s, double lo, double
                    double* az, double* oi, int* conv, int max_iter, double a_max) {
   int it, k;
   double o1[6], o2[6], of[6], g1[6], g2[6], gf[6], vals[NC + 3], base[6 * NB + 6];
-  double a = az[0], z = az[1], ag = NAN, zg = NAN, sa = 0.0, sz = 0.0;
+  double a = az[0], z = az[1], ag = NAN, zg = NAN, sa = 0.0, sz = 0.0, best = INFINITY;
+  int stall = 0;
   int second = s[0] == 1 || s[2] == 1, two_rows = s[2] <= 1 && s[3] != s[1];
   *conv = 0;
   for (k = 0; k < NOUT; ++k) oi[k] = NAN;
@@ -144,6 +148,10 @@ static int newton1(work_t* wk, const double* pi, const int* s, double lo, double
       *conv = it + 1; break;
     }
     if (!(isfinite(da) && isfinite(dz))) break;
+    /* no root in reach either where the residual has not fallen by a tenth in STALL
+       iterations (a damped step cycling, or a row without a stationary point) */
+    if (res < 0.9 * best) { best = res; stall = 0; }
+    else if (++stall >= STALL) break;
     sc = fmin(1.0, fmin(fmax(2.0, a) / (fabs(da) + 1e-300), 0.25 / (fabs(dz) + 1e-300)));
     sa = sc * da; sz = sc * dz;
     if (a + sa <= 0.0) { /* towards a_y = 0: a tenth of the way left at most */

@@ -294,7 +294,12 @@ def _source(functions: list[ca.Function], nc: int) -> str:
         full=", ".join([f"mltd_corner_r{j}" for j in range(nc - len(BASE_ROWS))] or ["0"]),
         light=", ".join([f"mltd_corner_l{j}" for j in range(nc - len(BASE_ROWS))] or ["0"]),
     )
-    tolerances = dict(feas=fast_driver.FEAS, mult=fast_driver.MULT, active=fast_driver.ACTIVE)
+    tolerances = dict(
+        feas=fast_driver.FEAS,
+        mult=fast_driver.MULT,
+        active=fast_driver.ACTIVE,
+        stall=fast_driver.STALL,
+    )
     return src + fast_driver.DRIVER % (sizes | tolerances)
 
 
