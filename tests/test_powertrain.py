@@ -59,6 +59,17 @@ def test_lower_power_motor_lowers_top_speed_to_power_limit(cfg):
     assert dp.top_speed_kmh < published("fig18.top_speed").value
 
 
+@pytest.mark.parametrize("power_kw", [None, 20.0])
+def test_below_top_speed_agrees_with_the_top_speed(cfg, power_kw):
+    """The root-free check (falling surplus) says the same as the top speed's root, on
+    either side of it, where the motor's speed (paper case) or the road load (20 kW) limits.
+    """
+    case = cfg if power_kw is None else cfg.replace(traction_motor__rated_power_kw=power_kw)
+    top = pt.driving_performance(case).top_speed_kmh
+    for v_kmh in (0.5 * top, 0.999 * top, 1.001 * top, 1.5 * top):
+        assert pt.below_top_speed(case, v_kmh / 3.6) == (v_kmh < top), v_kmh
+
+
 @pytest.fixture(scope="module")
 def ops_const(cfg, ops):
     """The same turns with the gear loss as eta_t on the net power (no re-solve)."""

@@ -34,7 +34,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from mltd_opt import drivetrain as drivetrains
 from mltd_opt.analysis import cornering
@@ -57,6 +56,7 @@ __all__ = [
     "straight_drive_motor",
     "distributing_motor",
     "tractive_force_available",
+    "below_top_speed",
     "DrivingPerformance",
     "driving_performance",
     "condition_operating_points",
@@ -150,6 +150,35 @@ def tractive_force_available(cfg: Config, speed_mps, motor: ElectricMachine | No
     return motor.max_torque_nm(omega_m) * dt.r_m * dt.eta_t / rw
 
 
+def below_top_speed(cfg: Config, speed_mps: float) -> bool:
+    """Whether the car holds a speed on a level road, without solving for its top speed.
+
+    The surplus of the force available over the level road load falls with speed (M's
+    envelope is non-increasing, the road load increasing), so a speed below M's top speed
+    with a non-negative surplus is at or below the top speed of :func:`driving_performance`
+    (its root of the surplus); a check that needs no root finder (nor scipy's import).
+
+    Parameters
+    ----------
+    cfg : Config
+        Design case.
+    speed_mps : float
+        Speed [m/s].
+
+    Returns
+    -------
+    bool
+        True where the speed is held; False means: compare with the top speed itself.
+    """
+    dt = drivetrains.from_config(cfg)
+    motor = straight_drive_motor(dt)
+    v_max_motor = motor.max_speed_radps * cfg.vehicle.wheel_radius_m / dt.r_m
+    if not speed_mps < v_max_motor:
+        return False
+    road = float(road_loads(cfg.vehicle, speed_mps, 0.0, 0.0).tractive)
+    return float(tractive_force_available(cfg, speed_mps, motor)) - road >= 0.0
+
+
 @dataclass(frozen=True)
 class DrivingPerformance:
     """Fig 18: available tractive force vs road loads; top speed and gradeability."""
@@ -165,6 +194,8 @@ class DrivingPerformance:
 
 
 def _max_grade_pct(cfg, f_avail, v) -> float:
+    from scipy.optimize import brentq  # imported where used: the CLI's start-up
+
     veh = cfg.vehicle
 
     def surplus(theta):
@@ -189,6 +220,8 @@ def driving_performance(
     motor : ElectricMachine, optional
         Default: :func:`straight_drive_motor` of the drivetrain (M for one motor).
     """
+    from scipy.optimize import brentq  # ~0.3 s to import: where used, not on every CLI start
+
     motor = motor or straight_drive_motor(drivetrains.from_config(cfg))
     veh = cfg.vehicle
     v_max_motor = motor.max_speed_radps * veh.wheel_radius_m / drivetrains.from_config(cfg).r_m

@@ -14,6 +14,7 @@ import numpy as np
 
 from mltd_opt.config import load_config
 from mltd_opt.status import EXIT_FAILED, EXIT_OK, Status, exit_code
+from mltd_opt.units import KMH_TO_MPS
 
 __all__ = [
     "command",
@@ -349,8 +350,10 @@ def check_speeds_kmh(speeds_kmh, flag: str, cfg, *, allow_above_top_speed: bool 
         )
     if allow_above_top_speed:
         return
-    from mltd_opt.analysis.powertrain import driving_performance
+    from mltd_opt.analysis.powertrain import below_top_speed, driving_performance
 
+    if below_top_speed(cfg, float(vals.max()) * KMH_TO_MPS):
+        return
     top = float(driving_performance(cfg).top_speed_kmh)
     if math.isfinite(top) and float(vals.max()) > top:
         raise UsageError(
