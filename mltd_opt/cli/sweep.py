@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import sys
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -100,12 +101,12 @@ def run(ns) -> int:
         write_parquet(Path(out), cols)
     else:
         write_rows(Path(out), res.rows())
-    statuses, counts_of = np.unique(cols["status"].astype(str), return_counts=True)
-    counts = {s.value: 0 for s in Status} | dict(
-        zip(statuses.tolist(), counts_of.tolist(), strict=True)
-    )
+    # Counter, not np.unique: sorting a million strings took 0.4 s
+    counts = {s.value: 0 for s in Status}
+    counts |= {str(k): v for k, v in Counter(res.status).items()}
     summary = ", ".join(f"{k} {v}" for k, v in counts.items())
-    paths = ", ".join(f"{k} {int(np.sum(cols['solver'] == k))}" for k in ("fast", "ipopt"))
+    by = Counter(res.solver)
+    paths = ", ".join(f"{k} {by[k]}" for k in ("fast", "ipopt"))
     check = f"; cross-checked {res.cross_checked}, disagreements {res.disagreements}"
     print(f"wrote {out}: {n} points ({summary}; solved by {paths}{check})", file=sys.stderr)
     return EXIT_FAILED if counts.get(Status.FAILED.value, 0) else EXIT_OK

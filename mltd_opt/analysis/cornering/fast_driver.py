@@ -239,29 +239,50 @@ static double clipn(double x, double lo, double hi) {
 }
 static double maxn(double x, double lo) { return x != x ? x : x < lo ? lo : x; }
 
-/* a start on the front row inside both circles (fast._front_start's walk for one point):
-   the split follows the front loads (F_xl : F_xr = F_zfl : F_zfr) while a Newton step in
-   a_y walks the front row to zero, halving back where a step leaves the circles */
+/* a start on the front row inside both circles: the root of the front row where the split
+   follows the front loads, zeta = q = (F_zfr - F_zfl)/(F_zfr + F_zfl) clipped to the bounds
+   (F_xl : F_xr = F_zfl : F_zfr maximises the front circles' lateral capacity for the drive
+   force), by Newton on both equations (the loads from the wheel-lift rows, their derivatives
+   from the same evaluation); a step is at most max(2, a_y) in a_y and 0.25 in zeta; where
+   one leaves the circles its a_y step is halved back from the last good iterate */
 static int front_start(work_t* wk, point_t* P) {
-  double o[6 * NB + 6], a = P->a_small, z = clipn(0.0, P->lo, P->hi), ag = NAN, step = 0.0;
+  double o[6 * NB + 6], a = P->a_small, z = clipn(0.0, P->lo, P->hi);
+  double ag = NAN, sa = 0.0;
   int it;
   for (it = 0; it < 15; ++it) {
-    double xr[2] = {a, z}, c, c_a, fl, fr, da, q, zb, st, base;
+    double xr[2] = {a, z}, c, c_a, c_z, fl, fr, s, q, zb, da, dz, cap;
     int ok, settled;
     if (call(wk, mltd_corner_base_light, xr, P->p, o)) return 1;
     P->evals += 1;
-    c = o[0]; c_a = o[1]; fl = o[12]; fr = o[18];
+    c = o[0]; c_a = o[1]; c_z = o[2]; fl = o[12]; fr = o[18];
     ok = isfinite(c) && isfinite(c_a) && c_a < 0;
-    da = clipn(-c / c_a, -2.0, 2.0);
-    q = (fr - fl) / (fr + fl);
+    s = fr + fl;
+    q = (fr - fl) / s;
     q = isnan(q) ? 0.0 : isinf(q) ? (q > 0 ? DBL_MAX : -DBL_MAX) : q;
     zb = clipn(q, P->lo, P->hi);
-    st = ok ? da : 0.5 * step;
-    base = ok ? a : (isfinite(ag) ? ag : a);
-    ag = ok ? a : ag;
-    settled = ok && fabs(da) < 1e-6 && fabs(zb - z) < 1e-6;
-    step = st; z = zb;
-    a = maxn(base + st, 1e-3);
+    if (!ok) { /* outside the circles: halve the a_y step back, the split follows the loads
+                  (finite there too) */
+      sa *= 0.5;
+      a = maxn((isfinite(ag) ? ag : a) + sa, 1e-3); z = zb;
+      continue;
+    }
+    dz = zb - z;
+    da = -(c + c_z * dz) / c_a;
+    if (q > P->lo && q < P->hi) { /* z = q(a, z): both equations together */
+      double q_a = 2.0 * (fl * o[19] - fr * o[13]) / (s * s);
+      double q_z = 2.0 * (fl * o[20] - fr * o[14]) / (s * s);
+      double det = c_a * (1.0 - q_z) + c_z * q_a;
+      double da2 = (-c * (1.0 - q_z) - c_z * (q - z)) / det;
+      double dz2 = (c_a * (q - z) - q_a * c) / det;
+      if (isfinite(da2) && isfinite(dz2)) { da = da2; dz = dz2; }
+    }
+    cap = fmax(2.0, a);
+    da = clipn(da, -cap, cap);
+    dz = clipn(dz, -0.25, 0.25);
+    settled = fabs(da) < 1e-6 && fabs(dz) < 1e-6;
+    ag = a; sa = da;
+    a = maxn(a + da, 1e-3);
+    z = clipn(z + dz, P->lo, P->hi);
     if (settled) break;
   }
   P->a_front = isfinite(ag) ? a : NAN;
