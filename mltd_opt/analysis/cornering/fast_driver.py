@@ -91,6 +91,17 @@ static int eval_values(work_t* wk, const double* xr, const double* p, double* v)
   return call(wk, mltd_corner_values, xr, p, v);
 }
 
+/* every row's value, the circles' arguments and f at az into a point's outputs oi */
+static int fill_values(work_t* wk, const double* az, const double* pi, double* oi) {
+  double vals[NC + 3];
+  int k;
+  if (eval_values(wk, az, pi, vals)) return 1;
+  for (k = 0; k < NC; ++k) oi[k] = vals[k];
+  oi[OFF_F - 2] = vals[NC]; oi[OFF_F - 1] = vals[NC + 1];
+  oi[OFF_F] = vals[NC + 2];
+  return 0;
+}
+
 /* one KKT equation from its row's outputs o (and the objective's of): 0 row at its bound,
    1 stationarity of the row alone (grad f parallel to grad c), 2/3 zeta at lo/hi */
 static void equation(const double* o, const double* of, int kind, double z, double lo,
@@ -116,9 +127,9 @@ static void equation(const double* o, const double* of, int kind, double z, doub
    domain (NaN) or reaching a_y <= 0 is halved back from the last good iterate; one leaving
    zeta in [lo - 1, hi + 1] or a_y above a_max ends the iteration. */
 static int newton1(work_t* wk, const double* pi, const int* s, double lo, double hi,
-                   double* az, double* oi, int* conv, int max_iter, double a_max) {
+                   double* az, double* oi, int* conv, int max_iter, double a_max, int values) {
   int it, k;
-  double o1[6], o2[6], of[6], g1[6], g2[6], gf[6], vals[NC + 3], base[6 * NB + 6];
+  double o1[6], o2[6], of[6], g1[6], g2[6], gf[6], base[6 * NB + 6];
   double a = az[0], z = az[1], ag = NAN, zg = NAN, sa = 0.0, sz = 0.0, best = INFINITY;
   int stall = 0;
   int second = s[0] == 1 || s[2] == 1, two_rows = s[2] <= 1 && s[3] != s[1];
@@ -164,17 +175,10 @@ static int newton1(work_t* wk, const double* pi, const int* s, double lo, double
   if (!*conv) *conv = -(it + 1);
   az[0] = ag; az[1] = zg;
   if (isnan(ag)) return 0;
-  {
-    double xr[2] = {ag, zg};
-    if (eval_values(wk, xr, pi, vals)) return 1;
-    for (k = 0; k < NC; ++k) oi[k] = vals[k];
-    oi[OFF_F - 2] = vals[NC]; oi[OFF_F - 1] = vals[NC + 1];
-    for (k = 0; k < 6; ++k) oi[OFF_F + k] = gf[k];
-    oi[OFF_F] = vals[NC + 2];
-    oi[NC + s[1]] = g1[1]; oi[2 * NC + s[1]] = g1[2];
-    if (s[2] <= 1) { oi[NC + s[3]] = g2[1]; oi[2 * NC + s[3]] = g2[2]; }
-  }
-  return 0;
+  for (k = 0; k < 6; ++k) oi[OFF_F + k] = gf[k];
+  oi[NC + s[1]] = g1[1]; oi[2 * NC + s[1]] = g1[2];
+  if (s[2] <= 1) { oi[NC + s[3]] = g2[1]; oi[2 * NC + s[3]] = g2[2]; }
+  return values ? fill_values(wk, az, pi, oi) : 0;
 }
 
 /* Newton per point on two equations spec[4i..4i+3] (see newton1) */
@@ -185,7 +189,7 @@ int mltd_corner_fast_newton(long n, const double* p, const int* spec, const doub
   work_t wk;
   for (i = 0; i < n; ++i)
     if (newton1(&wk, p + NP * i, spec + 4 * i, lohi[2 * i], lohi[2 * i + 1], az + 2 * i,
-                out + NOUT * i, conv + i, max_iter, a_max)) return 1;
+                out + NOUT * i, conv + i, max_iter, a_max, 1)) return 1;
   return 0;
 }
 
@@ -297,7 +301,7 @@ static int row_root(work_t* wk, const setup_t* S, point_t* P, int row, double* a
     int spec[4] = {K_ROW, row, K_ZLO, -1}, conv;
     double az[2] = {P->a_small, P->z_start}, oi[NOUT];
     if (newton1(wk, P->p, spec, P->z_start, P->z_start, az, oi, &conv, S->max_iter,
-                5.0 * S->gravity)) return 1;
+                5.0 * S->gravity, 0)) return 1;
     P->evals += conv < 0 ? -conv : conv;
     P->root[row] = conv > 0 ? az[0] : NAN;
     P->root_done[row] = 1;
@@ -349,12 +353,17 @@ static int candidate(work_t* wk, const setup_t* S, point_t* P, int j, const cres
   }
   z = c[2] == K_ZLO ? lo : c[2] == K_ZHI ? hi : z;
   az[0] = a; az[1] = z;
-  if (newton1(wk, P->p, spec, lo, hi, az, oi, &conv, S->max_iter, 5.0 * S->gravity)) return 1;
+  if (newton1(wk, P->p, spec, lo, hi, az, oi, &conv, S->max_iter, 5.0 * S->gravity, 0))
+    return 1;
   P->evals += conv < 0 ? -conv : conv;
   r->a = az[0]; r->z = az[1];
-  r->kkt = conv > 0 && multipliers(oi, spec, lo, hi, &r->mu, &r->lam0, &r->lam1)
-           && oi[OFF_D] >= -FEAS && oi[OFF_D + 1] >= -FEAS && az[0] > 0;
+  r->mu = r->lam0 = r->lam1 = 0.0;
   r->viol = r->act = r->worst = 0;
+  r->kkt = conv > 0 && multipliers(oi, spec, lo, hi, &r->mu, &r->lam0, &r->lam1) && az[0] > 0;
+  r->f = oi[OFF_F];
+  if (!r->kkt) return 0; /* its rows' values are never read: not evaluated */
+  if (fill_values(wk, az, P->p, oi)) return 1;
+  r->kkt = oi[OFF_D] >= -FEAS && oi[OFF_D + 1] >= -FEAS;
   for (k = 0; k < NC; ++k) {
     double v = oi[k];
     if (!(v >= -FEAS)) {
