@@ -105,14 +105,18 @@ def test_fast_solutions_are_feasible_for_the_nlp_rows():
     pick = np.flatnonzero(np.array(res.solver) == "fast")
     assert pick.size > 100
     for i in pick:
-        z = res.turn[i] * res.zeta_opt[i]
-        p = (v[i], ax[i], mu[i], m[i])
-        w = m[i] * prob.vehicle.gravity_mps2
-        # the circles' arguments at y = 0, then y on the circles
-        _, g0 = prob.violation([res.ay_max_mps2[i], z, 0.0, 0.0], p)
-        y = w * np.sqrt(np.maximum(g0[2:4], 0.0))
-        viol, _ = prob.violation([res.ay_max_mps2[i], z, *y], p)
-        assert viol <= 1e-9
+        assert _nlp_violation(prob, res, i) <= 1e-9
+
+
+def _nlp_violation(prob, res, i):
+    """The NLP's largest scaled row violation at point i's solution (capacities on circles)."""
+    z = res.turn[i] * res.zeta_opt[i]
+    p = (res.speed_mps[i], res.ax_mps2[i], res.mu[i], res.mass_kg[i], res.turn[i])
+    w = res.mass_kg[i] * prob.vehicle.gravity_mps2
+    # the circles' arguments at y = 0, then y on the circles
+    _, g0 = prob.violation([res.ay_max_mps2[i], z, 0.0, 0.0], p)
+    y = w * np.sqrt(np.maximum(g0[2:4], 0.0))
+    return prob.violation([res.ay_max_mps2[i], z, *y], p)[0]
 
 
 @pytest.mark.parametrize("bounds", [(0.0, 0.0), (0.0, 1.0), (-1.0, 0.3)])
@@ -202,14 +206,15 @@ def test_fast_path_with_machine_limits_agrees_with_ipopt():
     np.testing.assert_allclose(fast_.ay_max_mps2, ipopt.ay_max_mps2, rtol=0, atol=1e-6)
 
 
-def _limits_problem(kind="mltd"):
+def _limits_problem(kind="mltd", bounds=None):
     from mltd_opt.analysis.compare import kind_config
     from mltd_opt.drivetrain import from_config
 
     cfg = paper_case() if kind == "mltd" else kind_config(paper_case(), kind)
     dt = from_config(cfg)
+    bounds = dt.zeta_bounds if bounds is None else bounds
     return mc.CorneringProblem(
-        cfg.vehicle, cfg.gear_train, zeta_bounds=dt.zeta_bounds, drivetrain=dt, ipopt_options=TIGHT
+        cfg.vehicle, cfg.gear_train, zeta_bounds=bounds, drivetrain=dt, ipopt_options=TIGHT
     )
 
 
@@ -262,6 +267,57 @@ def test_fast_equals_ipopt_with_machine_limits_over_the_domain():
     assert np.mean(solver[both] == "fast") > 0.95
     infeasible = (s_fast == "infeasible") & (solver == "fast")
     assert infeasible.sum() > 100  # the machines' limits: hard a_x at speed
+
+
+def test_fixed_zeta_infeasibility_proofs_hold_on_a_grid():
+    """Regression (a start change in the C enumeration): with a limit row's start root taken
+    from the front row's root instead of a small a_y, the fast path 'proved' 7 of 6,000
+    whole-domain points with zeta fixed at 0.3 infeasible that it had certified (a relaxation
+    counts as empty when no candidate's root is found). Brute force, independent of the
+    enumeration: at fixed zeta the problem is one-dimensional in a_y, and at no point proved
+    infeasible does any of 400 a_y values (1e-4 m/s^2 to the cap, log-spaced) satisfy every
+    kernel row (tyre, radius, circles, machine limits) within 1e-9."""
+    prob = _limits_problem(bounds=(0.3, 0.3))
+    k = kernel(prob)
+    v, ax, mu, m, turn = _domain(6000, 7)
+    z = 0.3 * turn  # the left-turn frame's zeta of each turn
+    sol = fast.solve_fast(prob, v, ax, mu, m, z, z, turn=turn)
+    proved = np.flatnonzero(sol.infeasible > 0)
+    assert proved.size > 500
+    cap = np.minimum(1.5 * mu * prob.vehicle.gravity_mps2, v**2 / prob.vehicle.wheelbase_m)
+    grid = np.geomspace(1e-4, 1.0, 400)
+    p = np.column_stack([v, ax, mu, m, turn])
+    for i in proved:
+        a = grid * cap[i]
+        c = k(a, np.full(a.size, z[i]), np.tile(p[i], (a.size, 1)), second=False)
+        rows = c[:, k.off_c : k.off_c + k.nc]
+        with np.errstate(invalid="ignore"):
+            assert not np.any(np.all(rows >= -1e-9, axis=1)), i
+
+
+@pytest.mark.parametrize("bounds", [(0.3, 0.3), (0.0, 1.0)])
+def test_machine_limits_with_fixed_and_one_sided_zeta_agree_with_ipopt(bounds):
+    """With machine limits and a fixed or one-sided zeta range, every point the fast path
+    answers has Ipopt's status and a_y* within 1e-8, except: where Ipopt fails, the fast path
+    may prove infeasibility; where Ipopt stops unconverged with a machine limit violated (its
+    'infeasible' is local), the fast path may find a point, and that point holds every NLP row
+    within 1e-9 (the larger feasible a_y wins: at fixed zeta 0.3, 3 of 800 points of another
+    sample, a_y* 0.005-0.40 m/s^2 with the DM's power or torque binding, braking at 2-4
+    m/s^2)."""
+    prob = _limits_problem(bounds=bounds)
+    r_fast, r_ipopt = _compare(prob, *_domain(300, 21))
+    s_fast = np.array([str(s) for s in r_fast.status])
+    s_ipopt = np.array([str(s) for s in r_ipopt.status])
+    proved = (s_ipopt == "failed") & (s_fast == "infeasible")
+    local = (s_ipopt == "infeasible") & r_fast.ok
+    local &= np.array(["did not converge" in r for r in r_ipopt.reason])
+    for i in np.flatnonzero(local):
+        assert _nlp_violation(prob, r_fast, i) <= 1e-9
+    keep = ~proved & ~local
+    assert np.array_equal(s_fast[keep], s_ipopt[keep])
+    both, _ = _check_agreement_rows(prob, r_fast, r_ipopt, keep)
+    solver = np.array(r_fast.solver)
+    assert both.sum() > 50 and np.mean(solver[both] == "fast") > 0.95
 
 
 def test_kinds_with_non_smooth_limit_rows_check_them_after_the_solve():
