@@ -29,6 +29,7 @@ import numpy as np
 from benchmarks import row
 from mltd_opt.analysis import cornering as mc
 from mltd_opt.analysis.cornering.fast import solve_fast
+from mltd_opt.analysis.cornering.fast_kernel import kernel as fast_kernel
 from mltd_opt.config import paper_case
 from mltd_opt.units import KMH_TO_MPS
 
@@ -82,13 +83,17 @@ def bench_fast_vs_ipopt_vs_paper(quick: bool) -> list[dict]:
         ipopt_pps = IPOPT_SUBSAMPLE / t_ipopt
         detail = f"{IPOPT_SUBSAMPLE} points measured; {_load()}"
         rows.append(row(f"Ipopt batched sweep, {tag}", ipopt_pps, "points/s", detail))
+        kn = fast_kernel(prob)
         for n in (10_000, 100_000) if quick else (10_000, 100_000, 1_000_000):
             pts = _points(n, 2)
+            e0 = kn.evaluations
             dt, res = _timed(lambda pts=pts, prob=prob: mc.sweep(prob, *pts))
             pps = n / dt
+            evals = (kn.evaluations - e0) / n
             by_fast = int(np.sum(np.array(res.solver) == "fast"))
             detail = (
-                f"{n:,} points in {dt:.2f} s ({1e6 / pps:.1f} us a point), {by_fast:,} by the "
+                f"{n:,} points in {dt:.2f} s ({1e6 / pps:.1f} us a point, {evals:.1f} kernel "
+                f"evaluations a point), {by_fast:,} by the "
                 f"fast path, {n - by_fast:,} by Ipopt; {pps / ipopt_pps:.0f}x Ipopt, "
                 f"{pps / paper_pps:.0f}x the paper's algorithm (both extrapolated from "
                 f"subsamples: Ipopt {n / ipopt_pps:.0f} s, paper {n / paper_pps:.0f} s); "
@@ -168,15 +173,22 @@ def _cli(n_speed, n_mu, n_ax, out: Path) -> tuple[float, str]:
 
 
 def bench_cli_end_to_end(quick: bool) -> list[dict]:
-    """`mltd-opt sweep --out FILE.parquet` in a subprocess, start-up and writing included."""
+    """`mltd-opt sweep --out FILE.parquet` in a subprocess, start-up and writing included.
+
+    Three runs a size (the machine is shared): the median, with the fastest and slowest.
+    """
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         sizes = ((10, 10, 100),) if quick else ((10, 10, 100), (100, 100, 100))
+        _cli(10, 10, 10, Path(tmp) / "warm.parquet")  # the kernel compiled and cached first
         for dims in sizes:
             n = int(np.prod(dims))
-            dt, summary = _cli(*dims, Path(tmp) / "s.parquet")
-            detail = f"{summary}; {_load()}"
-            rows.append(row(f"mltd-opt sweep {n:,} points to parquet", dt, "s", detail))
+            runs = [_cli(*dims, Path(tmp) / "s.parquet") for _ in range(3)]
+            times = sorted(t for t, _ in runs)
+            detail = (
+                f"median of 3 runs ({times[0]:.2f}-{times[-1]:.2f} s); {runs[-1][1]}; {_load()}"
+            )
+            rows.append(row(f"mltd-opt sweep {n:,} points to parquet", times[1], "s", detail))
     return rows
 
 

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import mltd_opt.numeric as mnp
+from mltd_opt.cache import cached_array
 from mltd_opt.machines._checks import check_scalar
 
 __all__ = ["LOSS_EXPONENTS", "LossModel", "fit_loss_model", "efficiency_fit_error"]
@@ -174,6 +175,10 @@ def fit_loss_model(
 ) -> LossModel:
     """Fit a :class:`LossModel` by weighted non-negative least squares.
 
+    The NNLS solution (scipy's) is a function of the weighted data alone: it is kept in the
+    user's cache (:func:`mltd_opt.cache.cached_array`, keyed by the data's bytes and scipy's
+    version), so a process that finds it does not import scipy.optimize.
+
     Parameters
     ----------
     torque_nm, omega_radps, loss_w : array_like
@@ -204,10 +209,24 @@ def fit_loss_model(
     if weights is None:
         weights = 1.0 / (np.abs(torque * omega) + loss)
     wts = np.asarray(weights, dtype=float).ravel()
-    from scipy.optimize import nnls  # ~0.25-0.5 s to import: only where a map is fitted
+    a, b = np.ascontiguousarray(basis * wts[:, None]), np.ascontiguousarray(loss * wts)
+    key = b"|".join([repr(a.shape).encode(), a.tobytes(), b.tobytes(), _scipy_version()])
+    coeffs = cached_array("nnls", key, lambda: _nnls(a, b))
+    return LossModel(tuple(coeffs.tolist()), exps, torque_ref_nm, speed_ref_radps, source)
 
-    coeffs, _ = nnls(basis * wts[:, None], loss * wts)
-    return LossModel(tuple(coeffs), exps, torque_ref_nm, speed_ref_radps, source)
+
+def _nnls(a, b) -> np.ndarray:
+    """scipy's NNLS (imported here: scipy.optimize takes 0.4-0.6 s to import)."""
+    from scipy.optimize import nnls
+
+    return nnls(a, b)[0]
+
+
+def _scipy_version() -> bytes:
+    """The version of scipy (its NNLS computes the cached fits), without importing it."""
+    from importlib.metadata import version
+
+    return version("scipy").encode()
 
 
 def efficiency_fit_error(loss_model, torque_nm, omega_radps, loss_w):

@@ -25,6 +25,7 @@ import casadi as ca
 import numpy as np
 
 from mltd_opt.analysis.cornering import fast_driver
+from mltd_opt.cache import cache_dir
 
 __all__ = [
     "BASE_ROWS",
@@ -260,11 +261,6 @@ def stationary_rows(veh, steer: bool, drivetrain=None) -> tuple[int, ...]:
     return tuple(out)
 
 
-def _cache_dir() -> Path:
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "mltd_opt" / "fast_kernels"
-
-
 def _source(functions: list[ca.Function], nc: int) -> str:
     """C source of the kernel: the generated functions, then the driver.
 
@@ -323,7 +319,7 @@ def _library(key: str, source) -> Path | None:
     the rows and generating the C source.
     """
     digest = hashlib.sha256(f"{_package_digest()}|{key}".encode()).hexdigest()[:20]
-    lib = _cache_dir() / f"corner_{digest}.so"
+    lib = cache_dir() / "fast_kernels" / f"corner_{digest}.so"
     if lib.exists():
         return lib
     src = source()

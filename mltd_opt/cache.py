@@ -1,0 +1,64 @@
+"""The user's cache of derived artefacts: compiled kernels, fitted coefficients.
+
+What is cached is a pure function of its key (the inputs' bytes, the versions of the code that
+computes it), so a cached entry is the computation's result, never a stale one; where the cache
+cannot be written the value is computed each time. The directory is ``$XDG_CACHE_HOME/mltd_opt``
+(``~/.cache/mltd_opt`` by default).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["cache_dir", "cached_array"]
+
+
+def cache_dir() -> Path:
+    """The package's cache directory (it may not exist yet).
+
+    Returns
+    -------
+    Path
+        ``$XDG_CACHE_HOME/mltd_opt``, default ``~/.cache/mltd_opt``.
+    """
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "mltd_opt"
+
+
+def cached_array(kind: str, key: bytes, compute) -> np.ndarray:
+    """``compute()``'s array, computed once per key and kept in the cache as ``.npy``.
+
+    Parameters
+    ----------
+    kind : str
+        The cache's subdirectory (what is cached, e.g. ``"nnls"``).
+    key : bytes
+        Everything the result is a function of (input arrays' bytes, library versions).
+    compute : callable
+        Returns the array (float64) when the key is not cached.
+
+    Returns
+    -------
+    ndarray
+        The cached or computed array.
+    """
+    digest = hashlib.sha256(key).hexdigest()[:24]
+    path = cache_dir() / kind / f"{digest}.npy"
+    try:
+        return np.load(path, allow_pickle=False)
+    except (OSError, ValueError):
+        pass
+    value = np.asarray(compute(), dtype=float)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".npy", delete=False) as f:
+            np.save(f, value, allow_pickle=False)
+        os.replace(f.name, path)
+    except OSError:
+        pass  # an unwritable cache: computed again next time
+    return value
