@@ -390,7 +390,7 @@ base_config = "{base}"
 sampler = "lhs"
 n = {n}
 seed = 3
-chunk_size = 25
+chunk_size = {chunk}
 batch_size = 32
 [variables]
 speed_kmh = {{ bounds = [20.0, 140.0] }}
@@ -399,9 +399,16 @@ mu = {{ bounds = [0.4, 1.2] }}
 """
 
 
-def kill_spec(tmp_path: Path, n: int) -> Path:
+#: 40 chunks of the kill tests; 1,000 points a chunk keep a run going long enough to be
+#: killed mid-run (with 25 a chunk, the fast solver and cached loss fits finished the whole
+#: run before a worker was found busy: the race these tests must not depend on)
+KILL_CHUNK = 1000
+KILL_N = 40 * KILL_CHUNK
+
+
+def kill_spec(tmp_path: Path, n: int = KILL_N) -> Path:
     path = tmp_path / "doe.toml"
-    path.write_text(KILL_SPEC.format(base=paper_case_path(), n=n))
+    path.write_text(KILL_SPEC.format(base=paper_case_path(), n=n, chunk=KILL_CHUNK))
     return path
 
 
@@ -416,7 +423,7 @@ def stored_chunks(out: Path) -> int:
 def test_killed_dask_worker_is_recovered_bit_identically(tmp_path):
     """SIGKILL a real worker process mid-run: dask reruns its chunks, nothing changes."""
     distributed = pytest.importorskip("distributed")
-    spec = doe.load_spec(kill_spec(tmp_path, 1000))
+    spec = doe.load_spec(kill_spec(tmp_path))
     ref = serial(spec, tmp_path / "ref")
     with (
         distributed.LocalCluster(
@@ -464,7 +471,7 @@ def live_group_members(pgid: int) -> list[int]:
 
 @pytest.mark.slow
 def test_kill_9_of_the_driver_mid_run_then_resume_is_bit_identical(tmp_path):
-    spec_path = kill_spec(tmp_path, 1000)
+    spec_path = kill_spec(tmp_path)
     out = tmp_path / "out"
     env = {
         **os.environ,
@@ -495,7 +502,7 @@ def test_kill_9_of_the_driver_mid_run_then_resume_is_bit_identical(tmp_path):
     assert res.returncode == EXIT_OK, res.stderr
     assert f"({40 - n_before} solved, {n_before} already stored, 0 not computed)" in res.stderr
     t = doe.load_results(out)
-    assert np.array_equal(t.column("point_id").to_numpy(), np.arange(1000))
+    assert np.array_equal(t.column("point_id").to_numpy(), np.arange(KILL_N))
     assert not list(out.glob(".*.tmp-*"))
     ref = serial(spec_path, tmp_path / "ref")
     assert_same_results(doe.load_results(ref.out_dir), t)
