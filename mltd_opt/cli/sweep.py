@@ -39,8 +39,9 @@ __all__ = ["register", "run", "write_parquet", "BYTES_PER_POINT", "POINTS_PER_S"
 #: memory (constant in n) and 574 B a point; pyarrow's buffers are not traced. 1,024 B a point
 #: covers both from ~170,000 points up (below that the budget is far from any limit).
 BYTES_PER_POINT = 1024.0
-#: Throughput on a 2-core machine [points/s] (``make bench``), per solver.
-POINTS_PER_S = {"ipopt": 1500.0, "fast": 30_000.0}
+#: Throughput on a 2-core machine [points/s] (``make bench``), per solver: fast with the
+#: MLTD's machine limits, end to end (1M points to Parquet in 9.1 s, start-up included).
+POINTS_PER_S = {"ipopt": 1500.0, "fast": 110_000.0}
 
 
 def run(ns) -> int:
