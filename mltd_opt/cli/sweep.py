@@ -34,10 +34,9 @@ from mltd_opt.units import KMH_TO_MPS
 __all__ = ["register", "run", "write_parquet", "BYTES_PER_POINT", "POINTS_PER_S"]
 
 #: Memory held per point until the file is written (result arrays, columns) [B]: tracemalloc's
-#: peak of ``mltd-opt sweep --out FILE.parquet`` (fast path, two threads of 32,768-point
-#: blocks) was 135 MB at 100,000 points and 307 MB at 400,000, i.e. ~77 MB of block working
-#: memory (constant in n) and 574 B a point; pyarrow's buffers are not traced. 1,024 B a point
-#: covers both from ~170,000 points up (below that the budget is far from any limit).
+#: peak of the fast sweep (``make bench``) is 484 B a point at 100,000 and 300,000 points (the
+#: enumeration's working memory is the C driver's, a few kB a thread); the columns and
+#: pyarrow's buffers (not traced) come on top: 1,024 B a point covers them.
 BYTES_PER_POINT = 1024.0
 #: Throughput on a 2-core machine [points/s] (``make bench``), per solver: fast with the
 #: MLTD's machine limits, end to end (1M points to Parquet in 9.1 s, start-up included).
