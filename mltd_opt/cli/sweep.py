@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import sys
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -33,13 +34,13 @@ from mltd_opt.units import KMH_TO_MPS
 __all__ = ["register", "run", "write_parquet", "BYTES_PER_POINT", "POINTS_PER_S"]
 
 #: Memory held per point until the file is written (result arrays, columns) [B]: tracemalloc's
-#: peak of ``mltd-opt sweep --out FILE.parquet`` (fast path, two threads of 32,768-point
-#: blocks) was 135 MB at 100,000 points and 307 MB at 400,000, i.e. ~77 MB of block working
-#: memory (constant in n) and 574 B a point; pyarrow's buffers are not traced. 1,024 B a point
-#: covers both from ~170,000 points up (below that the budget is far from any limit).
+#: peak of the fast sweep (``make bench``) is 484 B a point at 100,000 and 300,000 points (the
+#: enumeration's working memory is the C driver's, a few kB a thread); the columns and
+#: pyarrow's buffers (not traced) come on top: 1,024 B a point covers them.
 BYTES_PER_POINT = 1024.0
-#: Throughput on a 2-core machine [points/s] (``make bench``), per solver.
-POINTS_PER_S = {"ipopt": 1500.0, "fast": 30_000.0}
+#: Throughput on a 2-core machine [points/s] (``make bench``), per solver: fast with the
+#: MLTD's machine limits, end to end (1M points to Parquet in 9.1 s, start-up included).
+POINTS_PER_S = {"ipopt": 1500.0, "fast": 110_000.0}
 
 
 def run(ns) -> int:
@@ -100,12 +101,12 @@ def run(ns) -> int:
         write_parquet(Path(out), cols)
     else:
         write_rows(Path(out), res.rows())
-    statuses, counts_of = np.unique(cols["status"].astype(str), return_counts=True)
-    counts = {s.value: 0 for s in Status} | dict(
-        zip(statuses.tolist(), counts_of.tolist(), strict=True)
-    )
+    # Counter, not np.unique: sorting a million strings took 0.4 s
+    counts = {s.value: 0 for s in Status}
+    counts |= {str(k): v for k, v in Counter(res.status).items()}
     summary = ", ".join(f"{k} {v}" for k, v in counts.items())
-    paths = ", ".join(f"{k} {int(np.sum(cols['solver'] == k))}" for k in ("fast", "ipopt"))
+    by = Counter(res.solver)
+    paths = ", ".join(f"{k} {by[k]}" for k in ("fast", "ipopt"))
     check = f"; cross-checked {res.cross_checked}, disagreements {res.disagreements}"
     print(f"wrote {out}: {n} points ({summary}; solved by {paths}{check})", file=sys.stderr)
     return EXIT_FAILED if counts.get(Status.FAILED.value, 0) else EXIT_OK
