@@ -189,3 +189,23 @@ def test_screen_agrees_with_the_nlp(paper_cfg):
     # 1 % of the ~6 kN front grip); straight cruising stays well inside it
     assert not mc.straight_feasible(veh, V60, below, mu, veh.mass_kg, margin=0.99)
     assert mc.straight_feasible(veh, V60, 0.0, mu, veh.mass_kg, margin=0.99)
+
+
+def test_screen_in_chunks_is_the_screen_point_by_point(paper_cfg):
+    """Above 65,536 points the screen runs in chunks (a million points' fresh temporaries cost
+    0.6 s of page faults): a 120,000-point grid (broadcast against a mu row and a scalar or
+    row of masses, with a margin) gives the mask of its rows screened one by one (each
+    below the chunk size: the unchunked path)."""
+    veh = paper_cfg.vehicle
+    v, ax = np.meshgrid(np.linspace(1.0, 55.0, 400), np.linspace(-9.0, 5.0, 300))
+    mu = np.linspace(0.1, 1.5, 400)
+    for m, margin in ((1600.0, 1.0), (np.linspace(800.0, 3000.0, 400), 0.9)):
+        got = mc.straight_feasible(veh, v, ax, mu, m, margin=margin)
+        assert got.shape == v.shape and 0.1 < got.mean() < 0.9
+        want = np.array(
+            [
+                mc.straight_feasible(veh, v[i], ax[i], mu, m, margin=margin)
+                for i in range(v.shape[0])
+            ]
+        )
+        np.testing.assert_array_equal(got, want)

@@ -101,11 +101,11 @@ def run(ns) -> int:
         write_parquet(Path(out), cols)
     else:
         write_rows(Path(out), res.rows())
-    # Counter, not np.unique: sorting a million strings took 0.4 s
-    counts = {s.value: 0 for s in Status}
-    counts |= {str(k): v for k, v in Counter(res.status).items()}
+    # Counter over the columns' plain strings: np.unique sorted a million strings (0.4 s),
+    # and a Status's hash is a Python call (0.2 s)
+    counts = {s.value: 0 for s in Status} | Counter(cols["status"].tolist())
     summary = ", ".join(f"{k} {v}" for k, v in counts.items())
-    by = Counter(res.solver)
+    by = Counter(cols["solver"].tolist())
     paths = ", ".join(f"{k} {by[k]}" for k in ("fast", "ipopt"))
     check = f"; cross-checked {res.cross_checked}, disagreements {res.disagreements}"
     print(f"wrote {out}: {n} points ({summary}; solved by {paths}{check})", file=sys.stderr)
@@ -114,6 +114,10 @@ def run(ns) -> int:
 
 def write_parquet(out: Path, columns: dict) -> None:
     """Write the sweep's columns as one Parquet table (pyarrow).
+
+    The text columns (status, reason, solver: a few distinct values each) are written
+    dictionary-encoded (``dictionary<values=string>``; pandas reads them as categoricals):
+    half the time of converting a million Python strings, and a smaller file.
 
     Parameters
     ----------
@@ -125,13 +129,13 @@ def write_parquet(out: Path, columns: dict) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    def text(values):
+        index: dict = {}
+        codes = np.fromiter((index.setdefault(x, len(index)) for x in values.tolist()), np.int32)
+        return pa.DictionaryArray.from_arrays(codes, pa.array(list(index), pa.string()))
+
     out.parent.mkdir(parents=True, exist_ok=True)
-    table = pa.table(
-        {
-            k: pa.array(v, type=pa.string() if v.dtype == object else None)
-            for k, v in columns.items()
-        }
-    )
+    table = pa.table({k: text(v) if v.dtype == object else pa.array(v) for k, v in columns.items()})
     pq.write_table(table, out)
 
 

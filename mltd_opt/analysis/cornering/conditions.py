@@ -92,6 +92,9 @@ def turn_sign(turn) -> np.ndarray:
     return np.sign(k)
 
 
+_SCREEN_CHUNK = 65_536  # points a chunk of the straight-driving screen
+
+
 def _straight_state(veh: Vehicle, v, ax, mu, m):
     with np.errstate(invalid="ignore"):
         return cornering_state(
@@ -132,8 +135,22 @@ def straight_feasible(
         True where straight driving, hence some turn, is possible.
     """
     tyre = FrictionCircle() if tyre is None else tyre
-    s = _straight_state(veh, v, ax, mu, m)
-    return tyre.straight_feasible(s.tyre_loads, s.tractive_force, mu, margin)
+    shape = np.broadcast_shapes(*(np.shape(a) for a in (v, ax, mu, m)))
+    n = int(np.prod(shape))
+    if n <= _SCREEN_CHUNK:
+        s = _straight_state(veh, v, ax, mu, m)
+        return tyre.straight_feasible(s.tyre_loads, s.tractive_force, mu, margin)
+    # in chunks: the state's ~30 temporaries of a million points each were fresh memory (page
+    # faults: 0.6 s a million points, against 0.1 s in chunks that reuse theirs)
+    cols = [np.broadcast_to(np.asarray(a, float), shape).ravel() for a in (v, ax, mu, m)]
+    out = np.empty(n, bool)
+    for i in range(0, n, _SCREEN_CHUNK):
+        part = [c[i : i + _SCREEN_CHUNK] for c in cols]
+        s = _straight_state(veh, *part)
+        out[i : i + _SCREEN_CHUNK] = tyre.straight_feasible(
+            s.tyre_loads, s.tractive_force, part[2], margin
+        )
+    return out.reshape(shape)
 
 
 def infeasibility_reason(veh: Vehicle, v, ax, mu, m, tyre: TyreModel | None = None) -> str:
