@@ -295,6 +295,31 @@ def test_fixed_zeta_infeasibility_proofs_hold_on_a_grid():
             assert not np.any(np.all(rows >= -1e-9, axis=1)), i
 
 
+def test_free_zeta_infeasibility_proofs_hold_on_a_grid():
+    """The same brute force in two dimensions for the MLTD's own zeta range: at no point of
+    6,000 (whole domain, machine limits) proved infeasible does any of 160 a_y values
+    (log-spaced to the cap) times 41 zeta values in the range satisfy every kernel row
+    within 1e-9."""
+    prob = _limits_problem()
+    k = kernel(prob)
+    v, ax, mu, m, turn = _domain(6000, 8)
+    lo, hi = prob.zeta_bounds
+    z_lo, z_hi = np.where(turn > 0, lo, -hi), np.where(turn > 0, hi, -lo)
+    sol = fast.solve_fast(prob, v, ax, mu, m, z_lo, z_hi, turn=turn)
+    proved = np.flatnonzero(sol.infeasible > 0)
+    assert proved.size > 500
+    cap = np.minimum(1.5 * mu * prob.vehicle.gravity_mps2, v**2 / prob.vehicle.wheelbase_m)
+    a_frac, z_frac = np.meshgrid(np.geomspace(1e-4, 1.0, 160), np.linspace(0.0, 1.0, 41))
+    a_frac, z_frac = a_frac.ravel(), z_frac.ravel()
+    p = np.column_stack([v, ax, mu, m, turn])
+    for i in proved:
+        z = z_lo[i] + z_frac * (z_hi[i] - z_lo[i])
+        c = k(a_frac * cap[i], z, np.tile(p[i], (z.size, 1)), second=False)
+        rows = c[:, k.off_c : k.off_c + k.nc]
+        with np.errstate(invalid="ignore"):
+            assert not np.any(np.all(rows >= -1e-9, axis=1)), i
+
+
 @pytest.mark.parametrize("bounds", [(0.3, 0.3), (0.0, 1.0)])
 def test_machine_limits_with_fixed_and_one_sided_zeta_agree_with_ipopt(bounds):
     """With machine limits and a fixed or one-sided zeta range, every point the fast path
