@@ -358,6 +358,38 @@ def test_kinds_with_non_smooth_limit_rows_check_them_after_the_solve():
     assert np.all(np.abs(r_fast.ay_max_mps2 - r_ipopt.ay_max_mps2)[both] <= 1e-8)
 
 
+def test_clutch_tvd_agrees_with_ipopt_over_the_domain():
+    """Regression: with clutch_tvd's clutch rows (capacity, slip power T_c * slip >= 0) as
+    kernel rows, the enumeration 'proved' 3 of these 300 whole-domain points infeasible that
+    Ipopt solves (a_y* 4.1-6.0 m/s^2, the slip row binding) and certified a_y* = 1.23 m/s^2
+    where Ipopt finds 11.07; the kernel holds only the machines' envelope rows now
+    (``fast_kernel.envelope_rows``), the clutch rows are checked after the solve and the
+    points beyond them go to Ipopt.
+
+    Statuses equal Ipopt's (where Ipopt fails, the fast path may prove infeasibility), and
+    a_y* too (1e-8) except where Ipopt stops at a local optimum: the problem is not convex
+    (all drive through one clutch, zeta = +-1, against a split near 0), and where the fast
+    path's a_y* is above Ipopt's (by up to 9 m/s^2 on a few points) its point holds every NLP
+    row within 1e-9 (the larger feasible a_y wins). zeta* is not compared: zeta = +1 and -1
+    can give the same a_y*."""
+    prob = _limits_problem("clutch_tvd")
+    unchecked = set(kernel(prob).unchecked)  # checked after the solve
+    assert {"m_torque", "clutch_slip_left", "clutch_capacity_right"} <= unchecked
+    r_fast, r_ipopt = _compare(prob, *_domain(300, 13))
+    s_fast = np.array([str(s) for s in r_fast.status])
+    s_ipopt = np.array([str(s) for s in r_ipopt.status])
+    proved = (s_ipopt == "failed") & (s_fast == "infeasible")
+    local = r_fast.ok & r_ipopt.ok & (r_fast.ay_max_mps2 > r_ipopt.ay_max_mps2 + 1e-8)
+    for i in np.flatnonzero(local):
+        assert _nlp_violation(prob, r_fast, i) <= 1e-9
+    keep = ~proved & ~local
+    assert np.array_equal(s_fast[keep], s_ipopt[keep])
+    both = r_fast.ok & r_ipopt.ok & keep
+    assert both.sum() > 50
+    assert np.all(np.abs(r_fast.ay_max_mps2 - r_ipopt.ay_max_mps2)[both] <= 1e-8)
+    assert np.mean(np.array(r_fast.solver)[both] == "fast") > 0.3
+
+
 def test_screened_reasons_vectorised():
     """The sweep's screened points get their reasons at once: a car with its centre of
     gravity 1.5 m high lifts its rear wheels braking harder than g a/h = 8.2 m/s^2 (the rear

@@ -29,6 +29,7 @@ from mltd_opt.cache import cache_dir
 
 __all__ = [
     "BASE_ROWS",
+    "envelope_rows",
     "Kernel",
     "reduced_rows",
     "kernel",
@@ -103,6 +104,33 @@ def _smooth(expr, x, p) -> bool:
     return not any(fn.instruction_id(k) in _NONSMOOTH_OPS for k in range(fn.n_instructions()))
 
 
+def envelope_rows(problem) -> frozenset:
+    """The limit rows the kernel may hold: the electric machines' envelope rows.
+
+    ``<machine>_torque``, ``_power`` and ``_speed`` of every machine of the drivetrain (each
+    linear or bilinear in the machine's torque and speed), where the enumeration's optima and
+    infeasibility proofs are checked against Ipopt and a brute-force grid. Other limit rows (a
+    clutch's capacity and slip power, a brake's torque) are checked after the solve
+    (``Kernel.unchecked``): in the enumeration, clutch_tvd's slip rows (``T_c * slip >= 0``)
+    made it 'prove' 3 of 300 whole-domain points infeasible that Ipopt solves and certify
+    a_y* = 1.23 m/s^2 at a point where Ipopt finds 11.07 (both at zeta = -1).
+
+    Parameters
+    ----------
+    problem : CorneringProblem
+        The problem (its drivetrain's machines).
+
+    Returns
+    -------
+    frozenset of str
+        Row names (empty without a drivetrain).
+    """
+    dt = problem.drivetrain
+    if dt is None:
+        return frozenset()
+    return frozenset(f"{n}_{q}" for n in dt.electric_machines for q in ("torque", "power", "speed"))
+
+
 def reduced_rows(problem, clamp: bool = False):
     """The reduced rows c(a_y, zeta; p) and the front circles' arguments, as CasADi SX.
 
@@ -112,7 +140,8 @@ def reduced_rows(problem, clamp: bool = False):
     rows (:meth:`~.problem.CorneringProblem.limit_rows_unclamped`: the NLP's rows without
     the turn geometry's clamp of a_y, equal where the turn-radius row holds) follow, each
     finite side a row of its own; a limit row with a non-smooth operation (min, max, abs,
-    a branch) is left out and named in ``unchecked`` (it is checked after the solve).
+    a branch) or that is no machine-envelope row (:func:`envelope_rows`) is left out and
+    named in ``unchecked`` (it is checked after the solve).
 
     Parameters
     ----------
@@ -141,10 +170,11 @@ def reduced_rows(problem, clamp: bool = False):
     gr = ca.substitute(g, y, y_on)
     rows = [gr[names.index(r)] for r in BASE_ROWS[:-2]] + [d[0], d[1]]
     row_names, limit_of, unchecked = list(BASE_ROWS), [""] * len(BASE_ROWS), []
+    envelope = envelope_rows(problem)
     for row in problem.limit_rows_unclamped():
         e, lo, hi = row.scaled()
         e = ca.substitute(e, y, y_on)
-        if not _smooth(e, x, p):
+        if row.name not in envelope or not _smooth(e, x, p):
             unchecked.append(row.name)
             continue
         for side, bound, val in (("upper", hi, hi - e), ("lower", lo, e - lo)):
