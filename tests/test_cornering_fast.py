@@ -295,6 +295,31 @@ def test_fixed_zeta_infeasibility_proofs_hold_on_a_grid():
             assert not np.any(np.all(rows >= -1e-9, axis=1)), i
 
 
+def test_free_zeta_infeasibility_proofs_hold_on_a_grid():
+    """The same brute force in two dimensions for the MLTD's own zeta range: at no point of
+    6,000 (whole domain, machine limits) proved infeasible does any of 160 a_y values
+    (log-spaced to the cap) times 41 zeta values in the range satisfy every kernel row
+    within 1e-9."""
+    prob = _limits_problem()
+    k = kernel(prob)
+    v, ax, mu, m, turn = _domain(6000, 8)
+    lo, hi = prob.zeta_bounds
+    z_lo, z_hi = np.where(turn > 0, lo, -hi), np.where(turn > 0, hi, -lo)
+    sol = fast.solve_fast(prob, v, ax, mu, m, z_lo, z_hi, turn=turn)
+    proved = np.flatnonzero(sol.infeasible > 0)
+    assert proved.size > 500
+    cap = np.minimum(1.5 * mu * prob.vehicle.gravity_mps2, v**2 / prob.vehicle.wheelbase_m)
+    a_frac, z_frac = np.meshgrid(np.geomspace(1e-4, 1.0, 160), np.linspace(0.0, 1.0, 41))
+    a_frac, z_frac = a_frac.ravel(), z_frac.ravel()
+    p = np.column_stack([v, ax, mu, m, turn])
+    for i in proved:
+        z = z_lo[i] + z_frac * (z_hi[i] - z_lo[i])
+        c = k(a_frac * cap[i], z, np.tile(p[i], (z.size, 1)), second=False)
+        rows = c[:, k.off_c : k.off_c + k.nc]
+        with np.errstate(invalid="ignore"):
+            assert not np.any(np.all(rows >= -1e-9, axis=1)), i
+
+
 @pytest.mark.parametrize("bounds", [(0.3, 0.3), (0.0, 1.0)])
 def test_machine_limits_with_fixed_and_one_sided_zeta_agree_with_ipopt(bounds):
     """With machine limits and a fixed or one-sided zeta range, every point the fast path
@@ -331,6 +356,38 @@ def test_kinds_with_non_smooth_limit_rows_check_them_after_the_solve():
     assert [str(s) for s in r_fast.status] == [str(s) for s in r_ipopt.status]
     both = r_fast.ok & r_ipopt.ok
     assert np.all(np.abs(r_fast.ay_max_mps2 - r_ipopt.ay_max_mps2)[both] <= 1e-8)
+
+
+def test_clutch_tvd_agrees_with_ipopt_over_the_domain():
+    """Regression: with clutch_tvd's clutch rows (capacity, slip power T_c * slip >= 0) as
+    kernel rows, the enumeration 'proved' 3 of these 300 whole-domain points infeasible that
+    Ipopt solves (a_y* 4.1-6.0 m/s^2, the slip row binding) and certified a_y* = 1.23 m/s^2
+    where Ipopt finds 11.07; the kernel holds only the machines' envelope rows now
+    (``fast_kernel.envelope_rows``), the clutch rows are checked after the solve and the
+    points beyond them go to Ipopt.
+
+    Statuses equal Ipopt's (where Ipopt fails, the fast path may prove infeasibility), and
+    a_y* too (1e-8) except where Ipopt stops at a local optimum: the problem is not convex
+    (all drive through one clutch, zeta = +-1, against a split near 0), and where the fast
+    path's a_y* is above Ipopt's (by up to 9 m/s^2 on a few points) its point holds every NLP
+    row within 1e-9 (the larger feasible a_y wins). zeta* is not compared: zeta = +1 and -1
+    can give the same a_y*."""
+    prob = _limits_problem("clutch_tvd")
+    unchecked = set(kernel(prob).unchecked)  # checked after the solve
+    assert {"m_torque", "clutch_slip_left", "clutch_capacity_right"} <= unchecked
+    r_fast, r_ipopt = _compare(prob, *_domain(300, 13))
+    s_fast = np.array([str(s) for s in r_fast.status])
+    s_ipopt = np.array([str(s) for s in r_ipopt.status])
+    proved = (s_ipopt == "failed") & (s_fast == "infeasible")
+    local = r_fast.ok & r_ipopt.ok & (r_fast.ay_max_mps2 > r_ipopt.ay_max_mps2 + 1e-8)
+    for i in np.flatnonzero(local):
+        assert _nlp_violation(prob, r_fast, i) <= 1e-9
+    keep = ~proved & ~local
+    assert np.array_equal(s_fast[keep], s_ipopt[keep])
+    both = r_fast.ok & r_ipopt.ok & keep
+    assert both.sum() > 50
+    assert np.all(np.abs(r_fast.ay_max_mps2 - r_ipopt.ay_max_mps2)[both] <= 1e-8)
+    assert np.mean(np.array(r_fast.solver)[both] == "fast") > 0.3
 
 
 def test_screened_reasons_vectorised():
