@@ -80,11 +80,19 @@ def test_estimates_grow_with_the_design():
 
 def test_long_work_is_announced_before_it_starts(tmp_path):
     """A DOE estimated over a minute says so (points, time, how to resume); a small one
-    stays quiet."""
+    stays quiet. The estimate follows the solver path: 200,000 points on 2 workers are about
+    20 s on the fast path (the friction circle) and 5.6 min on Ipopt's (the Magic Formula).
+
+    Regression: the estimate used Ipopt's rate for every DOE: 200,000 friction-circle points
+    announced as 5.56 min ran in 7.1 s."""
     lines = []
-    bd.check_budget(_spec(sampler="lhs", n=200_000), tmp_path / "a", workers=2, log=lines.append)
+    slow = _spec(sampler="lhs", n=200_000, fixed={"tyre.model": "magic_formula"})
+    bd.check_budget(slow, tmp_path / "a", workers=2, log=lines.append)
     assert len(lines) == 1 and "200,000 points" in lines[0] and "resume" in lines[0]
     lines.clear()
+    fast = _spec(sampler="lhs", n=200_000)
+    assert bd.estimate(fast, 2).seconds < 60.0 < bd.estimate(slow, 2).seconds
+    bd.check_budget(fast, tmp_path / "c", workers=2, log=lines.append)
     bd.check_budget(_spec(n=1024), tmp_path / "b", workers=2, log=lines.append)
     assert lines == []
 

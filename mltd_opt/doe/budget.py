@@ -28,8 +28,11 @@ from mltd_opt.doe.store import _RESULT_FLOATS
 
 __all__ = ["Budget", "estimate", "check_budget", "available_memory_bytes", "LONG_WORK_S"]
 
-POINTS_PER_S_PER_WORKER = 300.0
-"""Conservative solve rate of one worker [points/s] (the example DOE runs at ~500 on 2 cores)."""
+POINTS_PER_S_PER_WORKER = {"fast": 5_000.0, "ipopt": 300.0}
+"""Conservative solve rate of one worker per solver path [points/s]: the fast solver (the
+friction circle, a C compiler found) ran 14,000 a worker with 512-point chunks and 47,000 with
+5,000-point chunks (200,000 points, 2 dask workers, ``make bench``'s spec); batched Ipopt ~500
+on 2 cores (the example DOE)."""
 NLP_BYTES_PER_BATCH_POINT = 100e3
 """Memory of one point of an NLP batch in a worker [bytes] (CasADi graph and Ipopt work)."""
 RESULT_BYTES_PER_POINT = 1e3
@@ -147,9 +150,17 @@ def estimate(spec: DOESpec, workers: int | None = None) -> Budget:
         n_chunks=math.ceil(n / spec.chunk_size),
         memory_bytes=design_bytes + workers * worker_bytes,
         disk_bytes=stored * n,
-        seconds=n / (POINTS_PER_S_PER_WORKER * workers),
+        seconds=n / (POINTS_PER_S_PER_WORKER[_solver_path(spec)] * workers),
         workers=workers,
     )
+
+
+def _solver_path(spec: DOESpec) -> str:
+    """The path the points will take: ``"fast"`` (friction circle and a C compiler), else
+    ``"ipopt"`` (as :func:`mltd_opt.analysis.cornering.sweep` chooses)."""
+    model = spec.base.get("tyre", {}).get("model", "friction_circle")
+    has_cc = shutil.which("cc") or shutil.which("gcc")
+    return "fast" if model == "friction_circle" and has_cc else "ipopt"
 
 
 def available_memory_bytes() -> float:
