@@ -372,6 +372,20 @@ def _library(key: str, source) -> Path | None:
 _DP = ctypes.POINTER(ctypes.c_double)
 _IP = ctypes.POINTER(ctypes.c_int)
 _LP = ctypes.POINTER(ctypes.c_longlong)
+_POINTERS = {
+    np.dtype(float): _DP,
+    np.dtype(np.intc): _IP,
+    np.dtype(np.int64): _LP,
+    np.dtype(np.uint8): ctypes.POINTER(ctypes.c_ubyte),
+}
+
+
+def _ptr(a: np.ndarray):
+    """The C pointer to a contiguous array's data, typed by its dtype (float64, int, int64,
+    uint8)."""
+    if not a.flags.c_contiguous:
+        raise ValueError("the kernel takes C-contiguous arrays")
+    return a.ctypes.data_as(_POINTERS[a.dtype])
 
 
 class Kernel:
@@ -486,9 +500,9 @@ class Kernel:
         self._count(a.size)
         self._many(
             a.size,
-            xr.ctypes.data_as(_DP),
-            pc.ctypes.data_as(_DP),
-            out.ctypes.data_as(_DP),
+            _ptr(xr),
+            _ptr(pc),
+            _ptr(out),
             int(second),
         )
         return out
@@ -513,7 +527,7 @@ class Kernel:
         pc = np.ascontiguousarray(p, float)
         out = np.empty((a.size, 6 * len(BASE_ROWS) + 6))
         self._count(a.size)
-        self._base(a.size, xr.ctypes.data_as(_DP), pc.ctypes.data_as(_DP), out.ctypes.data_as(_DP))
+        self._base(a.size, _ptr(xr), _ptr(pc), _ptr(out))
         return out
 
     def newton(self, spec, a, z, p, lo, hi, max_iter: int):
@@ -544,17 +558,7 @@ class Kernel:
         pc = np.ascontiguousarray(p, float)
         out = np.empty((n, self.nout))
         conv = np.zeros(n, np.intc)
-        self._newton(
-            n,
-            pc.ctypes.data_as(_DP),
-            sp.ctypes.data_as(_IP),
-            lh.ctypes.data_as(_DP),
-            az.ctypes.data_as(_DP),
-            out.ctypes.data_as(_DP),
-            conv.ctypes.data_as(_IP),
-            max_iter,
-            5.0 * self.gravity,
-        )
+        self._newton(n, *map(_ptr, (pc, sp, lh, az, out, conv)), max_iter, 5.0 * self.gravity)
         self._count(int(np.abs(conv).sum()))
         return az[:, 0], az[:, 1], conv > 0, out
 
@@ -598,27 +602,19 @@ class Kernel:
         act, infeasible = np.empty(n, np.int64), np.empty(n, np.int64)
         bind = np.empty((n, self.nc), np.uint8)
         evals = ctypes.c_long(0)
+        inputs = map(_ptr, (cand, key, stationary, st, mk))
+        outputs = map(_ptr, (a, z, k, mu, act, bind, infeasible))
         status = self._solve(
             n,
-            pc.ctypes.data_as(_DP),
-            lh.ctypes.data_as(_DP),
+            _ptr(pc),
+            _ptr(lh),
             cand.shape[0],
             nbase,
-            cand.ctypes.data_as(_IP),
-            key.ctypes.data_as(_IP),
-            stationary.ctypes.data_as(_IP),
-            st.ctypes.data_as(_DP),
-            mk.ctypes.data_as(_LP),
+            *inputs,
             max_iter,
             self.gravity,
             self.wheelbase,
-            a.ctypes.data_as(_DP),
-            z.ctypes.data_as(_DP),
-            k.ctypes.data_as(_IP),
-            mu.ctypes.data_as(_DP),
-            act.ctypes.data_as(_LP),
-            bind.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte)),
-            infeasible.ctypes.data_as(_LP),
+            *outputs,
             ctypes.byref(evals),
         )
         if status:  # 1: a generated function failed, 2: no memory for the candidate cache
