@@ -11,11 +11,12 @@ from __future__ import annotations
 import hashlib
 import os
 import tempfile
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["cache_dir", "cached_array"]
+__all__ = ["cache_dir", "cached_array", "package_digest"]
 
 
 def cache_dir() -> Path:
@@ -28,6 +29,30 @@ def cache_dir() -> Path:
     """
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return Path(base) / "mltd_opt"
+
+
+@lru_cache(maxsize=4)
+def package_digest(*versions: str) -> str:
+    """Hash of the package's sources and data (and of ``versions``): what an artefact built
+    from the package is a function of.
+
+    Parameters
+    ----------
+    *versions : str
+        Versions of the libraries the artefact also depends on (e.g. CasADi's).
+
+    Returns
+    -------
+    str
+        Hex SHA-256 of the ``.py``, ``.toml`` and ``.csv`` files under ``mltd_opt``.
+    """
+    h = hashlib.sha256("|".join(versions).encode())
+    root = Path(__file__).resolve().parent  # the mltd_opt package
+    files = [f for f in root.rglob("*") if f.is_file() and f.suffix in (".py", ".toml", ".csv")]
+    for f in sorted(files):
+        h.update(str(f.relative_to(root)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()
 
 
 def cached_array(kind: str, key: bytes, compute) -> np.ndarray:

@@ -150,6 +150,12 @@ def tractive_force_available(cfg: Config, speed_mps, motor: ElectricMachine | No
     return motor.max_torque_nm(omega_m) * dt.r_m * dt.eta_t / rw
 
 
+def _motor_top_speed_mps(cfg: Config, motor: ElectricMachine) -> float:
+    """The road speed at the straight-drive motor's top speed, through r_m [m/s]."""
+    r_m = drivetrains.from_config(cfg).r_m
+    return motor.max_speed_radps * cfg.vehicle.wheel_radius_m / r_m
+
+
 def below_top_speed(cfg: Config, speed_mps: float) -> bool:
     """Whether the car holds a speed on a level road, without solving for its top speed.
 
@@ -170,10 +176,8 @@ def below_top_speed(cfg: Config, speed_mps: float) -> bool:
     bool
         True where the speed is held; False means: compare with the top speed itself.
     """
-    dt = drivetrains.from_config(cfg)
-    motor = straight_drive_motor(dt)
-    v_max_motor = motor.max_speed_radps * cfg.vehicle.wheel_radius_m / dt.r_m
-    if not speed_mps < v_max_motor:
+    motor = straight_drive_motor(drivetrains.from_config(cfg))
+    if not speed_mps < _motor_top_speed_mps(cfg, motor):
         return False
     road = float(road_loads(cfg.vehicle, speed_mps, 0.0, 0.0).tractive)
     return float(tractive_force_available(cfg, speed_mps, motor)) - road >= 0.0
@@ -224,7 +228,7 @@ def driving_performance(
 
     motor = motor or straight_drive_motor(drivetrains.from_config(cfg))
     veh = cfg.vehicle
-    v_max_motor = motor.max_speed_radps * veh.wheel_radius_m / drivetrains.from_config(cfg).r_m
+    v_max_motor = _motor_top_speed_mps(cfg, motor)
     v = np.linspace(0.5, v_max_motor, 400)
     f = tractive_force_available(cfg, v, motor)
     loads = {

@@ -158,9 +158,10 @@ def estimate(spec: DOESpec, workers: int | None = None) -> Budget:
 def _solver_path(spec: DOESpec) -> str:
     """The path the points will take: ``"fast"`` (friction circle and a C compiler), else
     ``"ipopt"`` (as :func:`mltd_opt.analysis.cornering.sweep` chooses)."""
+    from mltd_opt.analysis.cornering.fast_kernel import c_compiler
+
     model = spec.base.get("tyre", {}).get("model", "friction_circle")
-    has_cc = shutil.which("cc") or shutil.which("gcc")
-    return "fast" if model == "friction_circle" and has_cc else "ipopt"
+    return "fast" if model == "friction_circle" and c_compiler() else "ipopt"
 
 
 def available_memory_bytes() -> float:

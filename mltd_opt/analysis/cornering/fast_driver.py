@@ -1,7 +1,8 @@
 """The C driver appended to the fast kernel's generated code (a template for ``%`` formatting).
 
-It loops over points (evaluation) and runs one KKT system's Newton iteration per point (the
-equations of :mod:`~mltd_opt.analysis.cornering.fast`), calling the row groups CasADi generated
+It loops over points (evaluation) and runs the candidate enumeration per point (Newton on
+each candidate's KKT equations, the relaxations of :mod:`~mltd_opt.analysis.cornering.fast`),
+calling the row groups CasADi generated
 (:func:`~mltd_opt.analysis.cornering.fast_kernel._kernel_functions`). Placeholders: ``nc``,
 ``nout``, ``off_f``, ``np``, ``nb``, ``w``, ``iw``, ``arg``, ``res``, ``full``, ``light``,
 ``feas``, ``mult``, ``active``, ``stall`` (the tolerances, defined here).
@@ -77,15 +78,6 @@ static int eval_row(work_t* wk, int j, const double* xr, const double* p, int se
   return 0;
 }
 
-/* the base rows' values and first derivatives at n points (6 NB + 6 outputs each) */
-int mltd_corner_base_many(long n, const double* xr, const double* p, double* out) {
-  long i;
-  work_t wk;
-  for (i = 0; i < n; ++i)
-    if (call(&wk, mltd_corner_base_light, xr + 2 * i, p + NP * i, out + (6 * NB + 6) * i)) return 1;
-  return 0;
-}
-
 /* every row's value, the circles' arguments and f (no derivatives) */
 static int eval_values(work_t* wk, const double* xr, const double* p, double* v) {
   return call(wk, mltd_corner_values, xr, p, v);
@@ -121,13 +113,13 @@ static void equation(const double* o, const double* of, int kind, double z, doub
 /* Newton on one point's two equations s = (kind1, row1, kind2, row2); az holds the start
    and returns the last good iterate, *conv the number of iterations, > 0 where the step or
    the residual vanished, < 0 where not. Each iteration evaluates only the equations' rows
-   and the objective; oi gets, at the last good iterate, every row's value, the circles'
-   arguments and f (from one evaluation without derivatives), and the derivatives of the
-   equations' rows and of f (NaN for the other rows' derivatives). A step leaving the rows'
+   and the objective; oi gets, at the last good iterate, the derivatives of the equations'
+   rows and f's value and derivatives (NaN elsewhere: fill_values adds every row's value
+   and the circles' arguments where they are read). A step leaving the rows'
    domain (NaN) or reaching a_y <= 0 is halved back from the last good iterate; one leaving
    zeta in [lo - 1, hi + 1] or a_y above a_max ends the iteration. */
 static int newton1(work_t* wk, const double* pi, const int* s, double lo, double hi,
-                   double* az, double* oi, int* conv, int max_iter, double a_max, int values) {
+                   double* az, double* oi, int* conv, int max_iter, double a_max) {
   int it, k;
   double o1[6], o2[6], of[6], g1[6], g2[6], gf[6], base[6 * NB + 6];
   double a = az[0], z = az[1], ag = NAN, zg = NAN, sa = 0.0, sz = 0.0, best = INFINITY;
@@ -178,18 +170,6 @@ static int newton1(work_t* wk, const double* pi, const int* s, double lo, double
   for (k = 0; k < 6; ++k) oi[OFF_F + k] = gf[k];
   oi[NC + s[1]] = g1[1]; oi[2 * NC + s[1]] = g1[2];
   if (s[2] <= 1) { oi[NC + s[3]] = g2[1]; oi[2 * NC + s[3]] = g2[2]; }
-  return values ? fill_values(wk, az, pi, oi) : 0;
-}
-
-/* Newton per point on two equations spec[4i..4i+3] (see newton1) */
-int mltd_corner_fast_newton(long n, const double* p, const int* spec, const double* lohi,
-                            double* az, double* out, int* conv, int max_iter,
-                            double a_max) {
-  long i;
-  work_t wk;
-  for (i = 0; i < n; ++i)
-    if (newton1(&wk, p + NP * i, spec + 4 * i, lohi[2 * i], lohi[2 * i + 1], az + 2 * i,
-                out + NOUT * i, conv + i, max_iter, a_max, 1)) return 1;
   return 0;
 }
 
@@ -301,7 +281,7 @@ static int row_root(work_t* wk, const setup_t* S, point_t* P, int row, double* a
     int spec[4] = {K_ROW, row, K_ZLO, -1}, conv;
     double az[2] = {P->a_small, P->z_start}, oi[NOUT];
     if (newton1(wk, P->p, spec, P->z_start, P->z_start, az, oi, &conv, S->max_iter,
-                5.0 * S->gravity, 0)) return 1;
+                5.0 * S->gravity)) return 1;
     P->evals += conv < 0 ? -conv : conv;
     P->root[row] = conv > 0 ? az[0] : NAN;
     P->root_done[row] = 1;
@@ -353,8 +333,7 @@ static int candidate(work_t* wk, const setup_t* S, point_t* P, int j, const cres
   }
   z = c[2] == K_ZLO ? lo : c[2] == K_ZHI ? hi : z;
   az[0] = a; az[1] = z;
-  if (newton1(wk, P->p, spec, lo, hi, az, oi, &conv, S->max_iter, 5.0 * S->gravity, 0))
-    return 1;
+  if (newton1(wk, P->p, spec, lo, hi, az, oi, &conv, S->max_iter, 5.0 * S->gravity)) return 1;
   P->evals += conv < 0 ? -conv : conv;
   r->a = az[0]; r->z = az[1];
   r->mu = r->lam0 = r->lam1 = 0.0;

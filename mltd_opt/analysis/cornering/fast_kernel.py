@@ -2,8 +2,8 @@
 
 CasADi differentiates the reduced rows (:func:`reduced_rows`: the NLP's own rows with the
 front capacities on their friction circles) and generates C for one point; a small driver
-appended to it loops over the points (evaluation) or runs one KKT system's Newton iteration to
-convergence per point (the equations of :mod:`~mltd_opt.analysis.cornering.fast`). The library
+appended to it loops over the points (evaluation) or runs the candidate enumeration of
+:mod:`~mltd_opt.analysis.cornering.fast` per point (:meth:`Kernel.solve`). The library
 is compiled once with the system C compiler and kept in the user's cache directory, keyed by
 the hash of what its source is made of (the package's sources, CasADi's version, the vehicle
 and the drivetrain); without a compiler the fast solver is not available (Ipopt solves).
@@ -25,10 +25,11 @@ import casadi as ca
 import numpy as np
 
 from mltd_opt.analysis.cornering import fast_driver
-from mltd_opt.cache import cache_dir
+from mltd_opt.cache import cache_dir, package_digest
 
 __all__ = [
     "BASE_ROWS",
+    "c_compiler",
     "envelope_rows",
     "Kernel",
     "reduced_rows",
@@ -329,16 +330,15 @@ def _source(functions: list[ca.Function], nc: int) -> str:
     return src + fast_driver.DRIVER % (sizes | tolerances)
 
 
-@lru_cache(maxsize=1)
-def _package_digest() -> str:
-    """Hash of the package's sources and data and CasADi's version (what the C is made of)."""
-    h = hashlib.sha256(ca.__version__.encode())
-    root = Path(__file__).resolve().parents[2]  # the mltd_opt package
-    files = [f for f in root.rglob("*") if f.is_file() and f.suffix in (".py", ".toml", ".csv")]
-    for f in sorted(files):
-        h.update(str(f.relative_to(root)).encode())
-        h.update(f.read_bytes())
-    return h.hexdigest()
+def c_compiler() -> str | None:
+    """The system C compiler that builds the kernels (``cc``, else ``gcc``), or None.
+
+    Returns
+    -------
+    str or None
+        Its path; None where there is none (then the fast solver does not apply).
+    """
+    return shutil.which("cc") or shutil.which("gcc")
 
 
 def _library(key: str, source) -> Path | None:
@@ -348,12 +348,12 @@ def _library(key: str, source) -> Path | None:
     the vehicle, the drivetrain), so a process that finds the library skips differentiating
     the rows and generating the C source.
     """
-    digest = hashlib.sha256(f"{_package_digest()}|{key}".encode()).hexdigest()[:20]
+    digest = hashlib.sha256(f"{package_digest(ca.__version__)}|{key}".encode()).hexdigest()[:20]
     lib = cache_dir() / "fast_kernels" / f"corner_{digest}.so"
     if lib.exists():
         return lib
     src = source()
-    cc = shutil.which("cc") or shutil.which("gcc")
+    cc = c_compiler()
     if cc is None:
         return None
     try:
@@ -389,7 +389,7 @@ def _ptr(a: np.ndarray):
 
 
 class Kernel:
-    """The compiled reduced rows of one problem: evaluation and Newton over arrays of points.
+    """The compiled reduced rows of one problem: evaluation and the enumeration over points.
 
     Parameters
     ----------
@@ -419,20 +419,6 @@ class Kernel:
     ):
         self._many = dll.mltd_corner_fast_many
         self._many.argtypes = [ctypes.c_long, _DP, _DP, _DP, ctypes.c_int]
-        self._base = dll.mltd_corner_base_many
-        self._base.argtypes = [ctypes.c_long, _DP, _DP, _DP]
-        self._newton = dll.mltd_corner_fast_newton
-        self._newton.argtypes = [
-            ctypes.c_long,
-            _DP,
-            _IP,
-            _DP,
-            _DP,
-            _DP,
-            _IP,
-            ctypes.c_int,
-            ctypes.c_double,
-        ]
         self._solve = dll.mltd_corner_fast_solve
         self._solve.argtypes = [
             ctypes.c_long,
@@ -506,61 +492,6 @@ class Kernel:
             int(second),
         )
         return out
-
-    def base(self, a, z, p):
-        """The base rows' values and first derivatives at the points (no machine limits).
-
-        Parameters
-        ----------
-        a, z : ndarray
-            a_y [m/s^2] and zeta [-] (n,).
-        p : ndarray
-            Conditions (n, 5).
-
-        Returns
-        -------
-        ndarray
-            (n, 6 nb + 6): per base row b (:data:`BASE_ROWS`) at 6 b its value, d/da_y,
-            d/dzeta (then zeros for the second derivatives), the objective's six last.
-        """
-        xr = np.ascontiguousarray(np.column_stack([a, z]), float)
-        pc = np.ascontiguousarray(p, float)
-        out = np.empty((a.size, 6 * len(BASE_ROWS) + 6))
-        self._count(a.size)
-        self._base(a.size, _ptr(xr), _ptr(pc), _ptr(out))
-        return out
-
-    def newton(self, spec, a, z, p, lo, hi, max_iter: int):
-        """Newton per point on the two KKT equations of ``spec``.
-
-        Parameters
-        ----------
-        spec : ndarray of int
-            (n, 4): kind and row of each equation (see the module's C driver).
-        a, z : ndarray
-            Start (n,) [m/s^2], [-].
-        p : ndarray
-            Conditions (n, 5).
-        lo, hi : ndarray
-            zeta bounds (n,) [-].
-        max_iter : int
-            Iterations per point.
-
-        Returns
-        -------
-        tuple
-            (a, z, converged, kernel outputs at (a, z)).
-        """
-        n = a.size
-        az = np.ascontiguousarray(np.column_stack([a, z]), float)
-        sp = np.ascontiguousarray(spec, np.intc)
-        lh = np.ascontiguousarray(np.column_stack([lo, hi]), float)
-        pc = np.ascontiguousarray(p, float)
-        out = np.empty((n, self.nout))
-        conv = np.zeros(n, np.intc)
-        self._newton(n, *map(_ptr, (pc, sp, lh, az, out, conv)), max_iter, 5.0 * self.gravity)
-        self._count(int(np.abs(conv).sum()))
-        return az[:, 0], az[:, 1], conv > 0, out
 
     def solve(self, p, lo, hi, table, masks, starts, max_iter: int):
         """The candidate enumeration per point in C (see :mod:`.fast`, which owns its rules).
