@@ -176,11 +176,45 @@ class LongitudinalDrive:
         from mltd_opt.case import resolve
 
         case = resolve(cfg)
-        dt = case.drivetrain
+        return cls.of_drivetrain(
+            case.vehicle,
+            case.drivetrain,
+            case.config.gear_train,
+            battery_limit_w(case.battery, soc),
+            motor=motor,
+            mu=mu,
+        )
+
+    @classmethod
+    def of_drivetrain(
+        cls, veh, dt, gear_train, battery_power_w, *, motor=None, mu: float = 1.1
+    ) -> LongitudinalDrive:
+        """The straight-line drive of a vehicle and a drivetrain (:meth:`of_case`'s parts).
+
+        Parameters
+        ----------
+        veh : Vehicle
+            The vehicle (its fields may be arrays, one value per design).
+        dt : Drivetrain
+            The drivetrain with its machines (its numbers may be arrays too).
+        gear_train : GearTrain or None
+            Its gear train (read where it has a DM).
+        battery_power_w : float
+            Pack discharge power limit [W].
+        motor : ElectricMachine, optional
+            Override the straight-drive machine (default :func:`straight_drive_motor`).
+        mu : float
+            Peak adhesion of the traction limit [-].
+
+        Returns
+        -------
+        LongitudinalDrive
+            As :meth:`of_case`.
+        """
         dm = dt.electric_machines.get("dm")
-        gear = case.config.gear_train if dm is not None else StraightTrain(dt.r_m, dt.eta_t)
+        gear = gear_train if dm is not None else StraightTrain(dt.r_m, dt.eta_t)
         motor = straight_drive_motor(dt) if motor is None else motor
-        return cls(case.vehicle, gear, motor, dm, battery_limit_w(case.battery, soc), mu)
+        return cls(veh, gear, motor, dm, battery_power_w, mu)
 
     @property
     def equivalent_mass_kg(self):
@@ -237,7 +271,7 @@ class LongitudinalDrive:
             F_avail [N].
         """
         lim = self.force_limits_n(speed_mps, grade_rad)
-        out = np.minimum.reduce([np.asarray(x, float) for x in lim.values()])
+        out = np.minimum.reduce(np.broadcast_arrays(*(np.asarray(x, float) for x in lim.values())))
         return float(out) if np.ndim(out) == 0 else out
 
     def limiting(self, speed_mps, grade_rad=0.0) -> str:
@@ -438,6 +472,54 @@ class LongitudinalDrive:
 
         v = brentq(lambda x: float(self.net_force_n(x)), 1.0, v_cap, xtol=1e-10)
         return 3.6 * v, f"{self.limiting(v)} force (road load)"
+
+    def top_speed_per_point(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`top_speed` of many designs at once: the drive's fields are arrays, one value
+        per point (the vehicle's, the gear's, the machines' envelopes, the battery's).
+
+        The same model and the same decisions as :meth:`top_speed` elementwise: the machines'
+        top speed where the surplus is still positive just below it, else the root of the
+        surplus on [1 m/s, that speed], found by bisection (the surplus falls with speed:
+        every envelope is non-increasing, the road load increasing) to 1e-12 m/s, inside
+        brentq's ``xtol = 1e-10`` of :meth:`top_speed`.
+
+        Returns
+        -------
+        tuple of ndarray
+            ``(top speed [km/h], limit name)`` per point (the names as :meth:`top_speed`'s).
+        """
+        per_newton = straight_point_per_newton(self.gear, self.veh, 1.0)
+        _, _, w_m1, w_dm1 = (np.abs(np.asarray(q, float)) for q in per_newton)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            v_m = np.asarray(self.motor.max_speed_radps, float) / w_m1
+            if self.dm is None:
+                v_dm = np.full(np.shape(v_m), np.inf)
+            else:
+                w_dm = np.asarray(self.dm.max_speed_radps, float)
+                v_dm = np.where(w_dm1 > 0, w_dm / np.where(w_dm1 > 0, w_dm1, 1.0), np.inf)
+        v_lim = np.minimum(v_m, v_dm)
+        v_cap = v_lim * (1 - 1e-9)
+        net_cap = np.asarray(self.net_force_n(v_cap), float)
+        v_lim, v_cap, v_m, v_dm, net_cap = np.broadcast_arrays(v_lim, v_cap, v_m, v_dm, net_cap)
+        top = v_lim.copy()
+        names = np.where(v_m <= v_dm, "M speed", "DM speed").astype(object)
+        road = ~(net_cap > 0)
+        if road.any():
+            lo, hi = np.ones(v_cap.shape), v_cap.copy()
+            for _ in range(200):  # each halves the bracket: ~50 reach 1e-12 m/s
+                mid = 0.5 * (lo + hi)
+                up = np.asarray(self.net_force_n(mid), float) > 0
+                lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
+                if np.all((hi - lo)[road] <= 1e-12):
+                    break
+            lim = self.force_limits_n(hi)
+            keys = list(lim)
+            table = np.stack([np.broadcast_to(np.asarray(lim[k], float), hi.shape) for k in keys])
+            which = np.argmin(table, axis=0)
+            top = np.where(road, hi, top)
+            for j, k in enumerate(keys):
+                names[road & (which == j)] = f"{k} force (road load)"
+        return 3.6 * top, names
 
 
 def battery_limit_w(pack, soc) -> float:

@@ -1,23 +1,30 @@
 """Solving one chunk of DOE points: the function every executor (dask worker or this process) runs.
 
 Points are grouped only by what changes the model's form: the config fields outside
-``[vehicle]`` (the drivetrain kind and its fields, the tyre model, ...). Within a group the
-numeric vehicle fields vary per point: each point's values are checked against the schema's
-ranges (one reason naming the field where not), and the fast solver takes them as inputs of its
-one compiled kernel (:data:`~mltd_opt.analysis.cornering.fast_kernel.VEHICLE_INPUTS`), so a
-DOE over the CG height runs at the speed of one over the mass. Points the fast solver cannot
-certify, and every point where it does not apply (another tyre model, ``solver="ipopt"``, no C
+``[vehicle]`` that are not the drivetrain's numbers (the tyre's, the battery's, tooth counts,
+...). Within a group the numeric vehicle fields vary per point: each point's values are
+checked against the schema's ranges (one reason naming the field where not), and the fast
+solver takes them as inputs of its one compiled kernel
+(:data:`~mltd_opt.analysis.cornering.fast_kernel.VEHICLE_INPUTS`), so a DOE over the CG
+height runs at the speed of one over the mass. The drivetrain's numbers (gear ratios,
+efficiencies, machine ratings: :func:`~mltd_opt.doe.pointwise.pointwise_fields`) vary per
+point too: the max-a_y problem has no machine limits, so they enter only the domain and T_dm,
+both computed for all the group's points at once over one drivetrain whose numbers are arrays
+(:func:`~mltd_opt.doe.pointwise.points_drivetrain`). Points the fast solver cannot certify,
+and every point where it does not apply (another tyre model, ``solver="ipopt"``, no C
 compiler), are solved by Ipopt per vehicle: points with the same vehicle share one
 :class:`~mltd_opt.analysis.cornering.CorneringProblem`, built once per worker thread and
-cached; the mass is an NLP parameter, so it varies freely inside a batch, and the gear train
-only enters T_dm, computed afterwards. Points whose straight-ahead state already has no
-equilibrium (drive force above the front axle's grip, or a wheel lifted) are ``infeasible`` and
-not solved; points close to that limit are solved alone, so none makes a whole batch fail.
+cached; the mass is an NLP parameter, so it varies freely inside a batch. Points whose
+straight-ahead state already has no equilibrium (drive force above the front axle's grip, or
+a wheel lifted) are ``infeasible`` and not solved; points close to that limit are solved
+alone, so none makes a whole batch fail. On the equilibrium turn model (Ipopt on a problem
+that holds the drivetrain) the drivetrain's numbers form groups.
 
 Each group's config is resolved once (:func:`mltd_opt.case.resolve`): its tyre model with the
-config's parameters, its drivetrain, and its domain: a point outside it (above the car's top
-speed at the point's mass, outside the speed range) is ``infeasible`` with the domain's
-reason, as ``corner`` refuses it, and is not solved.
+config's parameters and its drivetrain. A point outside its own domain (above the top speed
+of its own car at its mass, vehicle and drivetrain, outside the speed range:
+:func:`~mltd_opt.doe.domain.domain_reasons`) is ``infeasible`` with the domain's reason, as
+``corner`` refuses it, and is not solved.
 """
 
 from __future__ import annotations
@@ -40,7 +47,8 @@ from mltd_opt.analysis.cornering.fast_kernel import VEHICLE_INPUTS, vehicle_inpu
 from mltd_opt.analysis.cornering.sweep import _fast_status
 from mltd_opt.case import resolve
 from mltd_opt.config import ConfigError, config_to_dict, field_docs, load_config_dict
-from mltd_opt.doe.domain import domain_reasons, domain_reasons_per_vehicle
+from mltd_opt.doe.domain import domain_reasons
+from mltd_opt.doe.pointwise import points_drivetrain, points_gear_train, pointwise_fields
 from mltd_opt.doe.sampling import config_hash
 from mltd_opt.doe.spec import INPUTS, MASS
 from mltd_opt.drivetrain import mltd as mgt
@@ -120,20 +128,23 @@ def _padded_sweep(prob, v, ax, mu, m, batch_size, solver=None):
     return res.ay_max_mps2[:n], res.zeta_opt[:n], st[:n]
 
 
-def _vehicle_outputs(cfg, v, ax, m, ay, zeta, outputs, vehicle=None) -> dict:
+def _vehicle_outputs(cfg, v, ax, m, ay, zeta, outputs, vehicle=None, dt_values=None) -> dict:
     """T_dm and the optional per-point outputs of solved points (vectorised).
 
     ``vehicle`` is the points' vehicle (default the config's; its fields may be arrays, one
-    value per point).
+    value per point); ``dt_values`` the drivetrain's numbers that vary per point (leaf name
+    -> array, :func:`~mltd_opt.doe.pointwise.points_drivetrain`).
     """
     from mltd_opt.vehicle import road_loads, turn_geometry
 
     base = cfg.vehicle if vehicle is None else vehicle
     veh = dataclasses.replace(base, mass_kg=m)
-    gt = cfg.gear_train  # None for a drivetrain without planetary sets and DM
+    case = resolve(cfg)
+    drivetrain = points_drivetrain(case.drivetrain, dt_values or {})
+    # None for a drivetrain without planetary sets and DM
+    gt = points_gear_train(case.config, case.drivetrain, drivetrain)
     with np.errstate(all="ignore"):
         f_trac = np.asarray(road_loads(veh, v, ax).tractive, float)
-        drivetrain = resolve(cfg).drivetrain
         t_m0 = drivetrain.neutral_motor_torque(f_trac * base.wheel_radius_m)
         nan = np.full(np.shape(t_m0), np.nan)
         if gt is None:
@@ -321,7 +332,8 @@ def _ay_at_zeta0(prob, vehicle, names, v, ax, mu, m, batch_size, solver) -> np.n
 
 def _point_hashes(cfg_doc: dict, vals: dict) -> list[str] | str:
     """:func:`~mltd_opt.doe.sampling.config_hash` (without the mass) of each point's config:
-    the group's document with the point's vehicle fields set (the hash of that config).
+    the group's document with the point's fields set (``vals``: ``section.field`` -> array;
+    the hash of that config).
 
     The document is serialised once with a marker per varied field; each point's text puts
     the values' ``repr`` (what :func:`json.dumps` writes for a float) in their place, so the
@@ -331,9 +343,10 @@ def _point_hashes(cfg_doc: dict, vals: dict) -> list[str] | str:
         return config_hash(cfg_doc, drop_mass=True)
     d = {k: v for k, v in cfg_doc.items() if k not in ("name", "source")}
     names = list(vals)
-    marks = {f: f"@@mltd-opt-point-{j}@@" for j, f in enumerate(names)}
-    veh = {k: v for k, v in d["vehicle"].items() if k != "mass_kg"}
-    d["vehicle"] = {**veh, **marks}
+    d["vehicle"] = {k: v for k, v in d["vehicle"].items() if k != "mass_kg"}
+    for j, f in enumerate(names):
+        sec, fld = f.split(".", 1)
+        d[sec] = {**d[sec], fld: f"@@mltd-opt-point-{j}@@"}
     pieces = re.split(r'"@@mltd-opt-point-(\d+)@@"', json.dumps(d, sort_keys=True))
     texts, slots = pieces[0::2], [names[int(j)] for j in pieces[1::2]]
     # the text up to the first value hashed once (copied per point); per point the values'
@@ -435,10 +448,19 @@ def solve_points(
     }
     cfg_vars = [c for c in columns if c not in INPUTS]
     veh_vars = _vehicle_columns(columns)
-    other_vars = [c for c in cfg_vars if c not in veh_vars]
     docs = field_docs()
+    # the drivetrain's numbers that do not change the kernel vary per point too (not on the
+    # equilibrium, whose Ipopt problem holds the drivetrain: there they form groups)
+    base_cfg = load_config_dict(copy.deepcopy(base), source="doe base")
+    base_case = resolve(base_cfg)
+    rest = [c for c in cfg_vars if c not in veh_vars]
+    dt_vars = {} if base_case.on_equilibrium else pointwise_fields(
+        base_case.config, base_case.drivetrain, rest, docs
+    )  # fmt: skip
+    other_vars = [c for c in rest if c not in dt_vars]
+    point_vars = [*veh_vars, *dt_vars]
     # points grouped by what changes the model's form (the fields outside the vehicle's
-    # numbers); each group's vehicles vary per point
+    # and the drivetrain's numbers); each group's vehicles and drivetrains vary per point
     groups: dict[tuple, list[int]] = {}
     for i in range(n):
         groups.setdefault(tuple(float(columns[c][i]) for c in other_vars), []).append(i)
@@ -454,7 +476,7 @@ def solve_points(
             out["status"][idx] = Status.INFEASIBLE.value
             out["reason"][idx] = f"invalid config: {exc}"
             continue
-        bad = _out_of_range(columns, veh_vars, idx, docs)
+        bad = _out_of_range(columns, point_vars, idx, docs)
         if bad:
             j = np.fromiter(bad, int)
             out["status"][idx[j]] = Status.INFEASIBLE.value
@@ -468,11 +490,21 @@ def solve_points(
             dataclasses.replace(cfg.vehicle, mass_kg=_KEY_MASS), case.tyre, case.zeta_bounds
         )
         vals = {c.split(".", 1)[1]: np.asarray(columns[c], float)[idx] for c in veh_vars}
-        if vals:
-            vehicle = dataclasses.replace(cfg.vehicle, **vals)  # one value per point
-            why = domain_reasons_per_vehicle(case, vehicle, v_all[idx], m_all[idx])
-        else:
-            why = domain_reasons(cfg, v_all[idx], m_all[idx])
+        dvals = {leaf: np.asarray(columns[c], float)[idx] for c, leaf in dt_vars.items()}
+        vehicle = dataclasses.replace(cfg.vehicle, **vals)  # one value per point
+        dt_points = points_drivetrain(case.drivetrain, dvals)
+        gt_points = points_gear_train(case.config, case.drivetrain, dt_points)
+
+        def point_config(j, idx=idx, doc=doc):
+            d = copy.deepcopy(doc)
+            for c in point_vars:
+                sec, fld = c.split(".", 1)
+                d[sec][fld] = float(columns[c][idx[j]])
+            return load_config_dict(d, source="doe point")
+
+        why = domain_reasons(
+            case, vehicle, dt_points, gt_points, v_all[idx], m_all[idx], point_config
+        )
         outside = why != ""
         out["status"][idx[outside]] = Status.INFEASIBLE.value
         out["reason"][idx[outside]] = why[outside]
@@ -481,10 +513,13 @@ def solve_points(
         if idx.size == 0:
             continue
         vals = {f: a[keep] for f, a in vals.items()}
+        dvals = {f: a[keep] for f, a in dvals.items()}
         vehicle = dataclasses.replace(cfg.vehicle, **vals)  # one value per point
         v, ax, mu, m = v_all[idx], ax_all[idx], mu_all[idx], m_all[idx]
-        out["config_hash"][idx] = _point_hashes(cfg_doc, vals)
-        if resolve(cfg).on_equilibrium:  # Ipopt on each point's own vehicle
+        out["config_hash"][idx] = _point_hashes(
+            cfg_doc, {c: np.asarray(columns[c], float)[idx] for c in point_vars}
+        )
+        if case.on_equilibrium:  # Ipopt on each point's own vehicle
             rows = np.column_stack([vals[f] for f in vals]) if vals else np.zeros((idx.size, 0))
             by_row: dict[tuple, list[int]] = {}
             for j, row in enumerate(map(tuple, rows)):
@@ -525,14 +560,16 @@ def solve_points(
         ok = np.flatnonzero([Status(s).is_result for s, _ in outcome])
         if ok.size:
             veh_ok = dataclasses.replace(cfg.vehicle, **{f: a[ok] for f, a in vals.items()})
-            res = _vehicle_outputs(cfg, v[ok], ax[ok], m[ok], ay[ok], zeta[ok], outputs, veh_ok)
+            res = _vehicle_outputs(
+                cfg, v[ok], ax[ok], m[ok], ay[ok], zeta[ok], outputs, veh_ok,
+                {f: a[ok] for f, a in dvals.items()},
+            )  # fmt: skip
             for k, arr in res.items():
                 out[k][idx[ok]] = arr
             if set(_ZETA0) & set(outputs):
                 names = list(vals)
-                veh_k = dataclasses.replace(cfg.vehicle, **{f: a[ok] for f, a in vals.items()})
                 ay0 = _ay_at_zeta0(
-                    prob, veh_k, names, v[ok], ax[ok], mu[ok], m[ok], batch_size, solver
+                    prob, veh_ok, names, v[ok], ax[ok], mu[ok], m[ok], batch_size, solver
                 )
                 if "ay_zeta0_mps2" in outputs:
                     out["ay_zeta0_mps2"][idx[ok]] = ay0
