@@ -125,7 +125,8 @@ def pointwise_fields(cfg, dt, names, docs) -> dict[str, str]:
     for c in names:
         sec, _, fld = c.partition(".")
         leaf = f"{sections.get(sec, '?')}.{fld}"
-        if sec in sections and leaf in inputs and not docs.get(c, {}).get("integer"):
+        meta = docs.get(c, {})
+        if sec in sections and leaf in inputs and meta.get("range") and not meta.get("integer"):
             out[c] = leaf
     return out
 
