@@ -7,7 +7,10 @@
 * a Sobol' study of 8 parameters, N = 4,096 (the design at 2N: 81,920 evaluations), on the
   same cluster: the DOE and SALib's analysis (indices at N and 2N) timed apart;
 * the cache after a 1M-point DOE over continuous vehicle fields holds what it held after the
-  first point (the same files, the same bytes).
+  first point (the same files, the same bytes);
+* a 16,384-point Sobol' DOE over a drivetrain field (the gear ratio r_m), mu and speed, in
+  this process: one group, the top speed of every point at once (before: a config, a case
+  and a root solve per distinct r_m, 9 ms CPU a point on main 0720c4f).
 """
 
 from __future__ import annotations
@@ -211,4 +214,54 @@ def bench_cache_after_many_points(quick: bool) -> list[dict]:
     ]
 
 
-BENCHMARKS = [bench_vehicle_doe, bench_sobol_study, bench_cache_after_many_points]
+def bench_drivetrain_doe(quick: bool) -> list[dict]:
+    """A 16,384-point Sobol' DOE over r_m, mu and speed, in this process (serial)."""
+    from mltd_opt import doe
+
+    n = 2_048 if quick else 16_384
+
+    def spec(points, seed=26):
+        return doe.load_spec(
+            {
+                "name": "drivetrain field",
+                "sampler": "sobol",
+                "n": points,
+                "seed": seed,
+                "chunk_size": min(points, 4_096),
+                "fixed": {"ax_mps2": 0.0, "vehicle.turn_model": "paper"},
+                "variables": {
+                    "speed_kmh": {"bounds": [30.0, 200.0]},
+                    "mu": {"bounds": [0.4, 1.2]},
+                    "gear_train.motor_ratio": {"bounds": [5.0, 12.0]},
+                },
+            }
+        )
+
+    with tempfile.TemporaryDirectory() as tmp:
+        doe.run_doe(spec(64, seed=1), Path(tmp) / "warm", scheduler="serial", progress=False)
+        c0 = time.process_time()
+        run = doe.run_doe(spec(n), Path(tmp) / "run", scheduler="serial", progress=False)
+        cpu = time.process_time() - c0
+        reasons = doe.load_results(Path(tmp) / "run").column("reason").to_pylist()
+    above = sum("above the car's top speed" in r for r in reasons)
+    c = run.status_counts
+    return [
+        row(
+            f"Sobol' DOE, r_m + mu + v, {n:,} points, in-process",
+            1e3 * cpu / n,
+            "ms/point CPU",
+            f"{run.seconds:.1f} s wall, {cpu:.1f} s CPU; {c['ok']} ok, {c['limited']} limited, "
+            f"{c['infeasible']} infeasible ({above} above their own top speed), "
+            f"{c['failed']} failed; one group per chunk (before, main 0720c4f: one group per "
+            f"r_m value, 9.0 ms CPU a point on 2,048 points at load 4.4); "
+            f"load {os.getloadavg()[0]:.1f}",
+        )
+    ]
+
+
+BENCHMARKS = [
+    bench_vehicle_doe,
+    bench_sobol_study,
+    bench_cache_after_many_points,
+    bench_drivetrain_doe,
+]

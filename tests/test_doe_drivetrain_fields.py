@@ -218,3 +218,26 @@ def test_machine_envelopes_are_the_machines_own(base):
             assert getattr(env["dm"], q)[i] == pytest.approx(float(getattr(own, q)), rel=1e-12)
             got, want = getattr(env_m["m"], q)[i], float(getattr(m.electric_machines["m"], q))
             assert got == pytest.approx(want, rel=1e-12)
+
+
+def test_the_dms_top_speed_bounds_a_doe_over_vehicle_fields(base):
+    """Regression: with vehicle fields varied per point the DOE's domain read M's top speed
+    alone (and the group's battery and axle) and answered ``ok`` at 190 km/h where the DM's
+    top speed (186.6 km/h at r_m = 5 and 120 kW) makes ``corner`` answer ``infeasible``. Now
+    the domain is each point's whole longitudinal model: corner's verdict and reason."""
+    cfg = base.replace(gear_train__motor_ratio=5.0, traction_motor__rated_power_kw=120.0)
+    cols = {
+        "speed_kmh": np.array([180.0, 190.0, 190.0]),
+        "mu": np.full(3, 1.0),
+        "ax_mps2": np.zeros(3),
+        "vehicle.mass_kg": np.full(3, 1600.0),
+        "vehicle.cg_height_m": np.array([0.5, 0.5, 0.6]),
+    }
+    out = solve.solve_points(cols, config_to_dict(cfg), 64, ())
+    for i in range(3):
+        own = cfg.replace(vehicle__cg_height_m=float(cols["vehicle.cg_height_m"][i]))
+        v = cols["speed_kmh"][i] * KMH_TO_MPS
+        ref = cornering.max_lateral_acceleration(own, v, 0.0, 1.0, machine_limits=False)
+        assert out["status"][i] == str(ref.status)
+        if i:
+            assert "DM top speed" in ref.reason and f"{out['reason'][i]} (not solved)" == ref.reason
