@@ -32,17 +32,20 @@ needs ``levels`` or ``bounds`` plus ``num`` (evenly spaced levels); with ``"lhs"
 and Morris screening (n trajectories, n (d + 1) points), used by ``mltd-opt sensitivity``
 (:mod:`mltd_opt.studies.sensitivity`).
 
-Points are grouped only by the config fields outside ``[vehicle]``: the numeric vehicle fields
-vary per point on the fast solver's one compiled kernel (each point's value checked against
-its range), so a DOE over the CG height or the roll stiffnesses costs what one over the mass
-does. The outputs ``ay_zeta0_mps2`` and ``tv_gain_mps2`` add a_y* at zeta = 0 and the
-torque-vectoring gain over it.
+Points are grouped only by what changes the kernel: the numeric vehicle fields vary per point
+on the fast solver's one compiled kernel (each point's value checked against its range), so a
+DOE over the CG height or the roll stiffnesses costs what one over the mass does; the
+drivetrain's numbers (r_m, efficiencies, machine ratings) vary per point too, entering only
+the domain and T_dm (:mod:`~mltd_opt.doe.pointwise`). The outputs ``ay_zeta0_mps2`` and
+``tv_gain_mps2`` add a_y* at zeta = 0 and the torque-vectoring gain over it.
 
 One module per job:
 
 - :mod:`~mltd_opt.doe.spec`: the spec file (validated with :mod:`mltd_opt.schema`);
 - :mod:`~mltd_opt.doe.sampling`: the points (grid, Latin hypercube, Sobol), chunks, hashes;
 - :mod:`~mltd_opt.doe.solve`: solving one chunk (the function every worker runs);
+- :mod:`~mltd_opt.doe.pointwise`, :mod:`~mltd_opt.doe.domain`: the drivetrain of many points
+  and each point's domain (its own top speed), vectorised;
 - :mod:`~mltd_opt.doe.store`: Parquet chunk files, the design file and the checksummed manifest;
 - :mod:`~mltd_opt.doe.run`: running the chunks on ``dask.distributed`` or in this process;
 - the command line is :mod:`mltd_opt.cli.doe` (``mltd-opt doe``, ``python -m mltd_opt.doe``).
