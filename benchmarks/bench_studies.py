@@ -40,6 +40,8 @@ def _doe_spec(n: int, chunk_size: int) -> dict:
         "n": n,
         "seed": 26,
         "chunk_size": chunk_size,
+        # the fast kernel covers the paper's turn model (the equilibrium goes to Newton/Ipopt)
+        "fixed": {"vehicle.turn_model": "paper"},
         "variables": {
             "speed_kmh": {"bounds": [30.0, 140.0]},
             "mu": {"bounds": [0.4, 1.2]},
@@ -136,7 +138,7 @@ def bench_sobol_study(quick: bool) -> list[dict]:
         "seed": 8,
         "chunk_size": 8_192,
         "outputs": ["ay_max_mps2", "zeta_opt", "t_dm_nm"],
-        "fixed": {"ax_mps2": 0.0},
+        "fixed": {"ax_mps2": 0.0, "vehicle.turn_model": "paper"},  # the fast kernel's model
         "variables": {
             "speed_kmh": {"bounds": [40.0, 120.0]},
             "mu": {"bounds": [0.6, 1.1]},
