@@ -50,12 +50,8 @@ class BrakeTVSection(vc.ReductionSection):
 class BrakeTV(vc.SectionDrivetrain):
     """Open differential plus inner-wheel braking (:class:`mltd_opt.drivetrain.Drivetrain`).
 
-    Parameters
-    ----------
-    params : BrakeTVSection
-        Motor ratio, transmission efficiency and the brake torque limit.
-    traction : TractionMotor, optional
-        ``[traction_motor]`` section, for :attr:`electric_machines`.
+    Built as every :class:`~mltd_opt.drivetrain.vectoring_common.SectionDrivetrain` (``params``,
+    ``traction``); its section adds the brake torque limit to r_m and eta_t.
     """
 
     kind: ClassVar[str] = KIND

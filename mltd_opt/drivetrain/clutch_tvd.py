@@ -53,12 +53,8 @@ class ClutchTVDSection(vc.ReductionSection):
 class ClutchTVD(vc.SectionDrivetrain):
     """One motor, overdriven drums and two wet clutches (:class:`mltd_opt.drivetrain.Drivetrain`).
 
-    Parameters
-    ----------
-    params : ClutchTVDSection
-        Motor ratio, efficiency, drum overdrive and clutch capacity.
-    traction : TractionMotor, optional
-        ``[traction_motor]`` section, for :attr:`electric_machines`.
+    Built as every :class:`~mltd_opt.drivetrain.vectoring_common.SectionDrivetrain` (``params``,
+    ``traction``); its section adds the drum overdrive and the clutch capacity.
     """
 
     kind: ClassVar[str] = KIND

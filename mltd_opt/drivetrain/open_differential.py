@@ -41,12 +41,8 @@ class OpenDifferential(SectionDrivetrain):
     omega_wr)/2; each wheel gets eta_t r_m T_m / 2. Any commanded zeta is ignored: the point
     carries zeta = 0.
 
-    Parameters
-    ----------
-    params : OpenDifferentialSection
-        Motor ratio and transmission efficiency.
-    traction : TractionMotor, optional
-        ``[traction_motor]`` section, for :attr:`electric_machines`.
+    Built as every :class:`~mltd_opt.drivetrain.vectoring_common.SectionDrivetrain` (``params``,
+    ``traction``); its section has r_m and eta_t only.
     """
 
     kind: ClassVar[str] = KIND

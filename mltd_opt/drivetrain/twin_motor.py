@@ -70,12 +70,8 @@ _FIXED = (0, 0)  # the exponents of a loss model's fixed (load- and speed-indepe
 class TwinMotor(vc.SectionDrivetrain):
     """One motor per front wheel (:class:`mltd_opt.drivetrain.Drivetrain`).
 
-    Parameters
-    ----------
-    params : TwinMotorSection
-        Reduction, efficiency and the motors' scales relative to M.
-    traction : TractionMotor, optional
-        ``[traction_motor]`` section (M, of which each motor is a scaled copy).
+    Built as every :class:`~mltd_opt.drivetrain.vectoring_common.SectionDrivetrain` (``params``,
+    ``traction``); its section adds the motors' scales relative to M, each motor a scaled copy of M.
     """
 
     kind: ClassVar[str] = KIND

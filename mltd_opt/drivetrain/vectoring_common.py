@@ -1,8 +1,7 @@
 """What the vectoring kinds brake_tv, clutch_tvd and twin_motor share: limit rows, loss points.
 
 * :class:`LimitRow`: a named actuator or machine limit ``lower <= expression <= upper`` (scaled
-  by ``scale`` in an NLP) of one operating point; taken from :mod:`mltd_opt.drivetrain.base`
-  where it is defined there, else the same contract defined here.
+  by ``scale`` in an NLP) of one operating point (:mod:`mltd_opt.drivetrain.base`'s).
 * :class:`LimitPoint`: the quantities a kind's ``limit_rows(point)`` reads (wheel speeds, the
   total wheel torque, zeta, and optionally v, a_x, a_y), floats, arrays or CasADi.
 * :class:`LossyOperatingPoint`: a :class:`~mltd_opt.drivetrain.base.DrivetrainOperatingPoint`
@@ -22,7 +21,12 @@ from functools import cached_property
 from typing import Any, ClassVar
 
 from mltd_opt import schema
-from mltd_opt.drivetrain.base import Drivetrain, DrivetrainOperatingPoint, traction_motor
+from mltd_opt.drivetrain.base import (
+    Drivetrain,
+    DrivetrainOperatingPoint,
+    LimitRow,
+    traction_motor,
+)
 from mltd_opt.machines import ElectricMachine
 
 __all__ = [
@@ -34,32 +38,6 @@ __all__ = [
     "SectionDrivetrain",
     "point_operating_point",
 ]
-
-try:  # the protocol's own definition, once base.py has it
-    from mltd_opt.drivetrain.base import LimitRow  # type: ignore[attr-defined]
-except ImportError:
-
-    @dataclass(frozen=True)
-    class LimitRow:
-        """A named limit ``lower <= expression <= upper`` of one operating point.
-
-        Parameters
-        ----------
-        name : str
-            Row name (``m_torque``, ``brake_torque_left``, ...).
-        expression : float or array or casadi.SX or casadi.MX
-            The limited quantity (its unit is the row's).
-        lower, upper : float
-            Bounds (``-inf``/``inf`` for none).
-        scale : float
-            Typical magnitude, to scale the row in an NLP.
-        """
-
-        name: str
-        expression: Any
-        lower: float
-        upper: float
-        scale: float = 1.0
 
 
 @dataclass(frozen=True)
