@@ -61,6 +61,32 @@ def paper_doc() -> dict:
     return tomllib.loads(params.paper_case_path().read_text())
 
 
+#: The default co-design that tests of its output read (``codesign_run``): the README's
+#: ``mltd-opt codesign --json``, with ``--plot`` beside it (the plot adds a file, not a result).
+#: Tests that read it carry ``pytest.mark.xdist_group("codesign")`` so one worker runs it once.
+CODESIGN_ARGS = ("codesign", "--json")
+
+
+@pytest.fixture(scope="session")
+def codesign_run(tmp_path_factory):
+    """Run ``mltd-opt codesign --json --plot PNG`` once per session (worker).
+
+    Returns a dict: ``stdout`` (the JSON it printed), ``plot`` (the PNG's path) and ``argv``
+    (the arguments it ran with).
+    """
+    import contextlib
+    import io
+
+    from mltd_opt.cli import main
+
+    out = tmp_path_factory.mktemp("codesign")
+    argv = [*CODESIGN_ARGS, "--plot", str(out / "codesign.png")]
+    stdout = io.StringIO()
+    with contextlib.redirect_stdout(stdout):
+        assert main(argv) == 0
+    return {"stdout": stdout.getvalue(), "plot": out / "codesign.png", "argv": argv}
+
+
 #: The quick reproduce every test of it reads (``quick_reproduce``): the README's command
 #: ``mltd-opt reproduce --out DIR`` with ``--quick`` and ``--readme`` into a copy. Tests that
 #: read it carry ``pytest.mark.xdist_group("reproduce")`` so one worker runs it once.

@@ -21,7 +21,7 @@ from tests.conftest import (  # the paper's turn model: see its docstring
     paper_turns,
 )
 
-TIGHT = {"ipopt.tol": 1e-13, "ipopt.constr_viol_tol": 1e-13, "ipopt.max_iter": 500}
+TIGHT = {"ipopt.tol": 1e-13, "ipopt.constr_viol_tol": 1e-13, "ipopt.max_iter": 200}
 
 pytestmark = pytest.mark.skipif(
     not fast.covers(mc.CorneringProblem(paper_model_case().vehicle)),

@@ -209,12 +209,11 @@ def test_combined_load_case_adds_the_dm_to_m():
 # ---------------------------------------------------------------- CLI contract
 
 
-def test_codesign_json_has_geometry_fields(capsys):
-    """mltd-opt codesign --json: every integer design has geometry_ok and profile_shift."""
-    from mltd_opt.cli import main
-
-    assert main(["codesign", "--json"]) == 0
-    d = json.loads(capsys.readouterr().out)
+@pytest.mark.xdist_group("codesign")
+def test_codesign_json_has_geometry_fields(codesign_run):
+    """mltd-opt codesign --json (the session's run, conftest's ``codesign_run``): every
+    integer design has geometry_ok and profile_shift."""
+    d = json.loads(codesign_run["stdout"])
     assert d["integer_designs"]
     for des in d["integer_designs"]:
         assert isinstance(des["geometry_ok"], bool)

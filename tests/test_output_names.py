@@ -174,9 +174,11 @@ def test_compare_handling_writes_listed_names(capsys):
 
 
 @pytest.mark.slow
-def test_codesign_writes_listed_names(capsys):
-    """codesign --json (about 15 s): every key is in the guide's table."""
-    bad = _unlisted(_json(capsys, "codesign", "--json"), "codesign")
+@pytest.mark.xdist_group("codesign")
+def test_codesign_writes_listed_names(codesign_run):
+    """codesign --json (the session's run, conftest's ``codesign_run``): every key is in the
+    guide's table."""
+    bad = _unlisted(json.loads(codesign_run["stdout"]), "codesign")
     assert not bad, "names missing from docs/guide.md 'Output names':\n" + "\n".join(bad)
 
 

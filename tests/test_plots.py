@@ -136,13 +136,14 @@ def test_cycle_plot_png(tmp_path):
 
 
 @pytest.mark.slow
-def test_codesign_plot_png(tmp_path):
-    """About 30 s: the co-design, then its Pareto sweep."""
+@pytest.mark.xdist_group("codesign")
+def test_codesign_plot_png(codesign_run):
+    """About 20 s: the co-design, then its Pareto sweep (the session's run, conftest's
+    ``codesign_run``, which passes ``--plot``)."""
     from mltd_opt.plots.codesign import SIZE
 
-    out = tmp_path / "codesign.png"
-    assert main(["codesign", "--plot", str(out)]) == 0
-    assert_image(out, SIZE)
+    assert "--plot" in codesign_run["argv"]
+    assert_image(codesign_run["plot"], SIZE)
 
 
 COMMANDS_WITH_PLOT = ("corner", "sweep", "powertrain", "compare", "cycle", "codesign")

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from mltd_opt.cli import main
+from tests.conftest import CODESIGN_ARGS
 
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text()
@@ -70,17 +71,25 @@ def test_readme_shows_commands():
 
 
 _REPRODUCE = [pytest.mark.slow, pytest.mark.xdist_group("reproduce")]
+_CODESIGN = [pytest.mark.slow, pytest.mark.xdist_group("codesign")]
 
 
-@pytest.mark.parametrize(
-    "cmd",
-    [pytest.param(c, id=c[:60], marks=_REPRODUCE if " reproduce" in c else []) for c in COMMANDS],
-)
+def _marks(cmd: str) -> list:
+    """The session run a README command shares (the quick reproduce, the default co-design)."""
+    argv = shlex.split(cmd)[1:]
+    if argv[:1] == ["reproduce"]:
+        return _REPRODUCE
+    return _CODESIGN if tuple(argv) == CODESIGN_ARGS else []
+
+
+@pytest.mark.parametrize("cmd", [pytest.param(c, id=c[:60], marks=_marks(c)) for c in COMMANDS])
 def test_every_readme_command_exits_0(cmd, tmp_path, monkeypatch, capsys, request):
     """Each command runs as written (outputs into a scratch directory that sees the
     repository's data files), with a smaller workload where SMALLER says so. ``reproduce``
     is the session's quick reproduce (conftest's ``quick_reproduce``, which asserts exit 0):
-    the README's arguments plus --quick are the ones it ran, but for the output paths."""
+    the README's arguments plus --quick are the ones it ran, but for the output paths;
+    ``codesign --json`` is the session's co-design (``codesign_run``), run with these
+    arguments (and ``--plot``)."""
     argv = shlex.split(cmd)[1:]
     argv += SMALLER.get(argv[0], [])
     if argv[0] == "reproduce":
@@ -93,6 +102,9 @@ def test_every_readme_command_exits_0(cmd, tmp_path, monkeypatch, capsys, reques
 
         keep, same = flags(argv), flags(ran)
         assert keep == same and "--out" in argv
+        return
+    if tuple(argv) == CODESIGN_ARGS:  # the session's run (conftest's codesign_run), exit 0
+        assert request.getfixturevalue("codesign_run")["argv"][: len(argv)] == argv
         return
     (tmp_path / "mltd_opt").symlink_to(ROOT / "mltd_opt")
     monkeypatch.chdir(tmp_path)

@@ -70,6 +70,12 @@ IPOPT_OPTIONS = {
     "print_time": False,
     "ipopt.sb": "yes",
 }
+#: Ipopt's iteration cap on a batch (n > 1 points stacked as one NLP). The stacked NLP converges
+#: only when every point does, and the sweep solves the points of a failed batch again one by
+#: one; a batch holding one point Ipopt cannot solve (common in a random domain: above a
+#: machine's power, beyond the grip) would otherwise run to ``max_iter`` on n points before that.
+#: A batch of feasible points converges in about 20 iterations (256 points on a speed grid: 18).
+BATCH_MAX_ITER = 60
 
 
 def _point_expressions(
@@ -199,7 +205,8 @@ class CorneringNLP:
         Returns
         -------
         casadi.Function
-            The ``nlpsol`` over the stacked variables x (nx n) and parameters p (5 n).
+            The ``nlpsol`` over the stacked variables x (nx n) and parameters p (5 n); for
+            n > 1 its iterations are capped at :data:`BATCH_MAX_ITER`.
         """
         if n not in self._solvers:
             fmap = self.point_function.map(n)
@@ -208,6 +215,8 @@ class CorneringNLP:
             f, g = fmap(xs, ps)
             nlp = {"x": ca.vec(xs), "p": ca.vec(ps), "f": ca.sum2(f), "g": ca.vec(g)}
             opts = {**self.options, "expand": True}
+            if n > 1:
+                opts["ipopt.max_iter"] = min(opts.get("ipopt.max_iter", 3000), BATCH_MAX_ITER)
             self._solvers[n] = ca.nlpsol(f"corner_{n}", "ipopt", nlp, opts)
         return self._solvers[n]
 
