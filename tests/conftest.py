@@ -61,6 +61,12 @@ def paper_doc() -> dict:
     return tomllib.loads(params.paper_case_path().read_text())
 
 
+#: Ipopt's options where a test compares another method with it to 1e-8: with the package's
+#: defaults Ipopt stops ~1e-8 inside (or outside) a binding row, ~1e-7 in a_y*; the iteration
+#: cap is the package's (an infeasible point's restoration beyond it gave no other verdict).
+TIGHT_IPOPT = {"ipopt.tol": 1e-13, "ipopt.constr_viol_tol": 1e-13, "ipopt.max_iter": 200}
+
+
 #: The default co-design that tests of its output read (``codesign_run``): the README's
 #: ``mltd-opt codesign --json``, with ``--plot`` beside it (the plot adds a file, not a result).
 #: Tests that read it carry ``pytest.mark.xdist_group("codesign")`` so one worker runs it once.

@@ -1,7 +1,8 @@
 """The fast exact max-a_y solver against Ipopt (another method on the same NLP).
 
-Ipopt runs with tight tolerances here (1e-13): with the package's defaults it stops ~1e-8 inside
-(or outside) a binding row, i.e. ~1e-7 in a_y*, above the 1e-8 this comparison asks for.
+Ipopt runs with tight tolerances here (conftest's ``TIGHT_IPOPT``, 1e-13): with the package's
+defaults it stops ~1e-8 inside (or outside) a binding row, i.e. ~1e-7 in a_y*, above the 1e-8
+this comparison asks for.
 """
 
 from __future__ import annotations
@@ -16,12 +17,13 @@ from mltd_opt.analysis import cornering as mc
 from mltd_opt.analysis.cornering import fast
 from mltd_opt.analysis.cornering.fast_kernel import BASE_ROWS, kernel
 from mltd_opt.units import KMH_TO_MPS
-from tests.conftest import (  # the paper's turn model: see its docstring
-    paper_model_case,
+from tests.conftest import (
+    TIGHT_IPOPT,
+    paper_model_case,  # the paper's turn model: see its docstring
     paper_turns,
 )
 
-TIGHT = {"ipopt.tol": 1e-13, "ipopt.constr_viol_tol": 1e-13, "ipopt.max_iter": 200}
+TIGHT = TIGHT_IPOPT
 
 pytestmark = pytest.mark.skipif(
     not fast.covers(mc.CorneringProblem(paper_model_case().vehicle)),

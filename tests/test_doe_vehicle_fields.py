@@ -12,11 +12,12 @@ from mltd_opt.analysis import cornering
 from mltd_opt.analysis.cornering import fast_kernel
 from mltd_opt.config import config_to_dict, load_config_dict
 from mltd_opt.doe import solve
+from tests.conftest import TIGHT_IPOPT
 
 pq = pytest.importorskip("pyarrow.parquet")
 needs_cc = pytest.mark.skipif(fast_kernel.c_compiler() is None, reason="no C compiler")
 
-TIGHT = {"ipopt.tol": 1e-13, "ipopt.constr_viol_tol": 1e-13, "ipopt.max_iter": 500}
+TIGHT = TIGHT_IPOPT
 SIX = {
     "vehicle.cg_height_m": [0.45, 0.65],
     "vehicle.track_m": [1.40, 1.70],

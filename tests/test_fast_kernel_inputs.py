@@ -14,9 +14,12 @@ import mltd_opt.analysis.cornering as mc
 from mltd_opt import cache
 from mltd_opt.analysis.cornering import fast, fast_kernel
 from mltd_opt.units import KMH_TO_MPS
-from tests.conftest import paper_model_case  # the paper's turn model: see its docstring
+from tests.conftest import (  # the paper's turn model: see its docstring
+    TIGHT_IPOPT,
+    paper_model_case,
+)
 
-TIGHT = {"ipopt.tol": 1e-13, "ipopt.constr_viol_tol": 1e-13, "ipopt.max_iter": 500}
+TIGHT = TIGHT_IPOPT
 # a_y* of the two solvers agree to Ipopt's tolerance on the objective -a_y/g (1e-13 here),
 # with room for the KKT residual's scaling: 1e-8 m/s^2, as tests/test_cornering_fast.py
 AY_TOL = 1e-8
