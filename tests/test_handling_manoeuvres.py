@@ -2,7 +2,8 @@
 
 * A left-right symmetric car (every kind here: the MLTD's neutral gear train splits evenly
   with the DM idle, the tyres are mirrored) gives the mirror image of a right step: the same
-  metrics, the yaw rate of opposite sign (to 1e-9 relative).
+  metrics, the yaw rate of opposite sign (to 1e-9 relative). The MLTD's mirror is exact on
+  the constant-eta_t gear losses; its mesh losses are not symmetric (next test's docstring).
 * Halving the RK4 step changes every metric by under 0.1 % (the metrics are converged).
 * ``mltd-opt handling --json`` prints the issue's contract.
 """
@@ -19,8 +20,8 @@ from mltd_opt.cli import main
 from mltd_opt.config import paper_case
 
 
-def _cfg(kind):
-    return paper_case().replace(drivetrain__kind=kind)
+def _cfg(kind, **changes):
+    return paper_case().replace(drivetrain__kind=kind, **changes)
 
 
 @pytest.mark.parametrize(
@@ -28,9 +29,11 @@ def _cfg(kind):
     [("open_differential", 1.5), ("mltd", 0.1), ("brake_tv", 1.5), ("twin_motor", 1.5)],
 )
 def test_left_and_right_step_steers_mirror(kind, steer_deg):
-    """The MLTD at 0.1 deg: its DM stays inside its envelope (see the next test)."""
-    left = manoeuvres.run(_cfg(kind), "step_steer", 80.0, steer_deg)
-    right = manoeuvres.run(_cfg(kind), "step_steer", 80.0, -steer_deg)
+    """The MLTD at 0.1 deg: its DM stays inside its envelope (see the next tests), on the
+    constant-eta_t losses (eta_t on the net power: a mirrored loss)."""
+    changes = {"gear_train__loss_model": "constant_eta_t"} if kind == "mltd" else {}
+    left = manoeuvres.run(_cfg(kind, **changes), "step_steer", 80.0, steer_deg)
+    right = manoeuvres.run(_cfg(kind, **changes), "step_steer", 80.0, -steer_deg)
     assert left.status == right.status
     if kind == "mltd":
         assert left.status == "ok"
@@ -41,6 +44,23 @@ def test_left_and_right_step_steers_mirror(kind, steer_deg):
     for k, v in (left.dm_duty or {}).items():
         if k != "peak_power_kw":  # the DM's speed is not mirrored (eq 14): its power is not
             assert right.dm_duty[k] == pytest.approx(v, rel=1e-9), k
+
+
+def test_mltd_mesh_losses_are_not_mirrored():
+    """With the mesh losses (the default) the MLTD's DM needs a different torque left and
+    right for the same yaw response: the DM sits on the sun shaft and bypasses the pinion
+    stage, so M carries a different power in the two turns (the compensation of eq 18 has
+    the DM's sign), and the two planetary sets differ (single and double pinion, eta_0 0.985
+    and 0.975). The yaw controller still holds the mirrored reference: the steady yaw rate
+    and a_y mirror (1e-8), the DM's peak torque differs by more than 1e-3 and by less than
+    the stages' loss fractions together (3 + 1.5 + 2.5 %)."""
+    left = manoeuvres.run(_cfg("mltd"), "step_steer", 80.0, 0.1)
+    right = manoeuvres.run(_cfg("mltd"), "step_steer", 80.0, -0.1)
+    assert left.status == right.status == "ok"
+    for k in ("yaw_rate_steady_dps", "lateral_acceleration_steady_mps2"):
+        assert right.metrics[k] == pytest.approx(-left.metrics[k], rel=1e-8), k
+    t_l, t_r = left.dm_duty["peak_torque_nm"], right.dm_duty["peak_torque_nm"]
+    assert 1e-3 < abs(t_r / t_l - 1.0) < 0.07
 
 
 def test_mltd_is_asymmetric_where_its_dm_saturates():

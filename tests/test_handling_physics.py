@@ -129,3 +129,48 @@ def test_vectoring_kinds_share_a_steady_state_inside_their_limits():
         r = settled_state(paper_case().replace(drivetrain__kind=kind), 60.0, 2.0)
         for key in ("ay_mps2", "sideslip_deg", "yaw_rate_radps", "t_wl_nm", "t_wr_nm"):
             assert r[key] == pytest.approx(ref[key], rel=1e-6), (kind, key)
+
+
+def _mltd_inverse(case):
+    """The actuators' wheel torques of (T_m, T_dm, omega_wl, omega_wr, T_w cmd, dT cmd)."""
+    import casadi as ca
+
+    from mltd_opt.analysis.handling.actuators import actuators_for
+
+    act = actuators_for(case)
+    x = ca.SX.sym("x", 6)
+    _, _, start = act._targets(x[4], x[5], x[2], x[3])
+    return ca.Function("inverse", [x], [ca.vertcat(*act._mltd_wheel_torques(x[0], x[1], x[2], x[3], start))])
+
+
+@pytest.mark.parametrize("loss_model", ["mesh", "constant_eta_t"])
+def test_mltd_wheel_torques_invert_its_operating_point(loss_model):
+    """The MLTD's actuators deliver the wheel torques whose machine torques (the drivetrain's
+    ``operating_point``, the equilibrium's) are the actuators' torques: exactly (1e-9) when
+    they equal the command's (a steady state), within 1 % of the command's gap otherwise
+    (plus 0.1 N m: where the pinion's lossless power crosses zero the smoothed mesh relation
+    has roots that far apart); zero total torque (a coast with a yaw moment) included."""
+    from mltd_opt.case import resolve
+
+    case = resolve(paper_case().replace(gear_train__loss_model=loss_model))
+    dt, inverse = case.drivetrain, _mltd_inverse(case)
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        w = rng.uniform(20.0, 110.0)
+        wl, wr = w + rng.uniform(-3.0, 3.0, 2)
+        t_w, zeta = rng.uniform(-600.0, 600.0), rng.uniform(-1.0, 1.0)
+        if rng.uniform() < 0.2:
+            t_w, zeta = 0.0, 0.0
+        t_l, t_r = 0.5 * t_w * (1 - zeta), 0.5 * t_w * (1 + zeta)
+        if t_w == 0.0:
+            t_l, t_r = -(d := rng.uniform(10.0, 300.0)), d
+            op = dt.wheel_operating_point(wl, wr, t_l, t_r, zeta=np.nan)
+        else:
+            op = dt.operating_point(wl, wr, t_w, zeta)
+        a = (float(op.torque["m"]), float(op.torque["dm"]))
+        exact = np.array(inverse([*a, wl, wr, t_l + t_r, t_r - t_l])).ravel()
+        np.testing.assert_allclose(exact, [t_l, t_r], rtol=1e-9, atol=1e-9)
+        c_l, c_r = np.array([t_l, t_r]) + rng.uniform(-300.0, 300.0, 2)
+        got = np.array(inverse([*a, wl, wr, c_l + c_r, c_r - c_l])).ravel()
+        gap = max(abs(c_l - t_l), abs(c_r - t_r))
+        assert np.max(np.abs(got - [t_l, t_r])) <= 0.01 * gap + 0.1

@@ -149,29 +149,48 @@ def test_slow_ramp_reaches_the_equilibrium_limit(kind, tyre, steer_deg, at_split
     assert ay == pytest.approx(res.ay_max_mps2, rel=0.01)
 
 
-_DM_REASON = (
-    "T_dm of the same state: 77.17 (time) vs 75.83 N m (equilibrium) with the friction circle, "
-    "14.83 vs 15.46 N m with the Magic Formula (equal wheel spins there, to 1e-8): the actuators "
-    "in time read eqs 15-16 with a constant eta_t (analysis/handling/actuators.py), the "
-    "equilibrium's operating point carries the mesh losses' power-flow switching; the circle's "
-    "wheels also spin at V_cx/R_w in the equilibrium (no longitudinal slip), at (1 + kappa) in "
-    "time"
-)
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("tyre", ["friction_circle", "magic_formula"])
-@pytest.mark.xfail(strict=True, reason=_DM_REASON)
 def test_dm_torque_of_the_settled_state(tyre):
-    """The MLTD's DM torque at a held steer is the equilibrium's operating point's, to 1e-6."""
+    """The MLTD's DM torque at a held steer is the equilibrium's operating point's, to 1e-6.
+
+    Regression: the actuators in time read eqs 15-16 with a constant eta_t while the
+    equilibrium's operating point carries the mesh losses' power-flow switching (77.17 against
+    75.83 N m with the friction circle, 14.83 against 15.46 with the Magic Formula). Both now
+    call the drivetrain's one relation (``MLTDDrivetrain.wheel_operating_point``); here it is
+    fed the equilibrium's own solve: its tractive force and split at the settled state's
+    speed and a_y.
+
+    The wheel spins it is read at: the Magic Formula's are the equilibrium's own (its slip
+    ratios are unknowns of the balance; they equal the settled spins, see
+    test_held_steer_settles_on_the_equilibrium). The friction circle of the equilibrium has no
+    longitudinal slip law (a rigid tyre fore-aft: spin V_cx/R_w), while the model in time
+    needs one to give the spin its dynamics (F_x = C_kappa kappa, handling's
+    longitudinal_stiffness_per_load): its wheels spin at (1 + kappa) V_cx/R_w, kappa about
+    -0.2 % and +0.4 % here, so the DM's speed differs and the mesh model's direction factors
+    (smooth in the stages' powers) move T_dm by 2e-4. That is the two tyre laws' difference,
+    not the drivetrain's: the circle is compared at the spins of the model in time, and the
+    test checks that those are the equilibrium's times (1 + kappa), the whole difference.
+    """
     cfg = _cfg("mltd", tyre)
     r = settled_state(cfg, V_KMH, 2.0, mu=MU)
     s = r["state"]
     speed = math.hypot(s["u"], s["v"])
     prob = equilibrium_problem(cfg)
-    ok, x, out = prob.solve_state(
-        speed, 0.0, MU, speed * s["r"], _split(r["t_wl_nm"], r["t_wr_nm"])
-    )
+    zeta = _split(r["t_wl_nm"], r["t_wr_nm"])
+    ok, x, out = prob.solve_state(speed, 0.0, MU, speed * s["r"], zeta)
     assert ok
-    f_trac = (r["t_wl_nm"] + r["t_wr_nm"]) / prob.vehicle.wheel_radius_m
-    assert r["dm_torque_nm"] == pytest.approx(prob._dm_torque(x, out, 1.0, f_trac), rel=1e-6)
+    veh = prob.vehicle
+    f_trac = dict(zip(prob.variable_names, x, strict=True))["tractive_force"]
+    f_trac *= veh.mass_kg * veh.gravity_mps2
+    spins = np.array([s["w_fl"], s["w_fr"]])
+    eq_spins = np.array(out["omega_physical"]).ravel()
+    if tyre == "magic_formula":
+        np.testing.assert_allclose(spins, eq_spins, rtol=1e-6)
+        t_dm = prob._dm_torque(x, out, 1.0, f_trac)
+    else:
+        slip = 1.0 + np.array([s["kappa_fl"], s["kappa_fr"]])
+        np.testing.assert_allclose(spins, eq_spins * slip, rtol=1e-6)
+        op = prob.drivetrain.operating_point(*spins, f_trac * veh.wheel_radius_m, zeta)
+        t_dm = float(op.torque["dm"])
+    assert r["dm_torque_nm"] == pytest.approx(t_dm, rel=1e-6)

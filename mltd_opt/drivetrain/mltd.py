@@ -28,8 +28,10 @@ from mltd_opt.drivetrain.base import Drivetrain, DrivetrainOperatingPoint, tract
 from mltd_opt.drivetrain.mltd_losses import (
     ROLLING_POWER_EPS_W,
     LossyRatios,
+    lossless_machine_torques,
     machine_point,
     mesh_operating_point,
+    mesh_wheel_point,
 )
 from mltd_opt.generated import gear_train as _g
 from mltd_opt.machines import ElectricMachine, prius_distributing_motor
@@ -536,11 +538,50 @@ class MLTDDrivetrain(Drivetrain):
             )
         op = operating_point(self.gear, omega_wl, omega_wr, t_m0, zeta)
         t_wl, t_wr = self.eta_t * op.t_wl, self.eta_t * op.t_wr
+        return self._constant_eta_point(omega_wl, omega_wr, t_wl, t_wr, zeta, (op.t_m, op.t_dm))
+
+    def _constant_eta_point(self, omega_wl, omega_wr, t_wl, t_wr, zeta, torques):
+        """The constant-eta_t model's point: eta_t of the machines' power reaches the wheels."""
         loss = (1.0 / self.eta_t - 1.0) * (t_wl * omega_wl + t_wr * omega_wr)
-        torques, speeds = (op.t_m, op.t_dm), (op.omega_m, op.omega_dm)
+        g = self.gear
+        speeds = (motor_speed(g, omega_wl, omega_wr), dm_speed(g, omega_wl, omega_wr))
         return machine_point(
             omega_wl, omega_wr, t_wl, t_wr, zeta, torques, speeds, {"transmission": loss}
         )
+
+    def wheel_operating_point(
+        self, omega_wl, omega_wr, t_wl, t_wr, zeta=None
+    ) -> DrivetrainOperatingPoint:
+        """The operating point of the delivered wheel torques (T_wl, T_wr) themselves.
+
+        The form the actuators of the model in time call (their wheel torques may sum to zero,
+        where the (T_w, zeta) form of :meth:`operating_point`, the steady analyses', is
+        undefined). With the mesh model both forms are one computation
+        (:func:`~mltd_opt.drivetrain.mltd_losses.mesh_wheel_point`); with the constant eta_t
+        this one is eqs 15-16 inverted, equal to the other's eqs 18-20 to rounding.
+
+        Parameters
+        ----------
+        omega_wl, omega_wr : float or array or casadi.SX or casadi.MX
+            Wheel speeds [rad/s].
+        t_wl, t_wr : float or array or casadi.SX or casadi.MX
+            Delivered wheel torques [N m].
+        zeta : float or array or casadi.SX or casadi.MX, optional
+            Their torque vectoring ratio, recorded only [-]; by default (T_wr - T_wl)/(T_wr +
+            T_wl), undefined at zero total torque.
+
+        Returns
+        -------
+        DrivetrainOperatingPoint
+            Machine torques and speeds (``m``, ``dm``), the wheel torques, the gear losses.
+        """
+        if zeta is None:
+            zeta = (t_wr - t_wl) / (t_wr + t_wl)
+        if self.loss_model == "mesh":
+            return mesh_wheel_point(self.gear, omega_wl, omega_wr, t_wl, t_wr, zeta)
+        eta = self.eta_t
+        torques = lossless_machine_torques(self.gear, t_wl / eta, t_wr / eta)
+        return self._constant_eta_point(omega_wl, omega_wr, t_wl, t_wr, zeta, torques)
 
     #: Its limit rows (:meth:`Drivetrain.limit_rows`): M's and the DM's envelopes, ``m_torque``
     #: ... ``dm_speed``, at T_m', T_dm (eqs 18, 20) and omega_m, omega_dm (eqs 13-14).

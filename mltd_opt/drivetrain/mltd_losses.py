@@ -26,6 +26,8 @@ __all__ = [
     "DRAG_SPEED_EPS_RADPS",
     "LossyRatios",
     "mesh_operating_point",
+    "mesh_wheel_point",
+    "lossless_machine_torques",
     "machine_point",
 ]
 
@@ -93,14 +95,66 @@ def mesh_operating_point(gear, omega_wl, omega_wr, wheel_torque_total_nm, zeta):
         With ``losses`` = ``pinion``, ``planetary_right``, ``planetary_left``,
         ``balance_shaft`` [W] (each >= 0; their sum is the shaft power in minus the wheel power).
     """
-    g = gear
     t_wl = 0.5 * wheel_torque_total_nm * (1.0 - zeta)
     t_wr = 0.5 * wheel_torque_total_nm * (1.0 + zeta)
+    return mesh_wheel_point(gear, omega_wl, omega_wr, t_wl, t_wr, zeta)
+
+
+def lossless_machine_torques(gear, t_wl, t_wr):
+    """(T_m, T_dm) of the lossless train for wheel torques (eqs 15-16 inverted) [N m].
+
+    T_dm is linear in the wheel torques: each wheel's torque alone is the split zeta = +-1 of
+    eq 20, so T_dm = T_dm(zeta = 1, T_wr/r_m) + T_dm(zeta = -1, T_wl/r_m); T_m is eq 18's
+    compensated torque of T_m0 = (T_wl + T_wr)/r_m. Unlike the (T_w, zeta) form it holds at
+    zero total torque too.
+
+    Parameters
+    ----------
+    gear : GearTrain or Ratios or LossyRatios
+        Provides ``k_r``, ``k_l``, ``r_m``.
+    t_wl, t_wr : float or array or casadi.SX or casadi.MX
+        Wheel torques of the lossless train [N m].
+
+    Returns
+    -------
+    tuple
+        (T_m, T_dm) [N m].
+    """
+    g = gear
+    t_dm = _g.dm_torque_for_zeta(1.0, t_wr / g.r_m, g.r_m, g.k_r, g.k_l) + _g.dm_torque_for_zeta(
+        -1.0, t_wl / g.r_m, g.r_m, g.k_r, g.k_l
+    )
+    return _g.compensated_motor_torque((t_wl + t_wr) / g.r_m, t_dm, g.r_m), t_dm
+
+
+def mesh_wheel_point(gear, omega_wl, omega_wr, t_wl, t_wr, zeta):
+    """:func:`mesh_operating_point` of the delivered wheel torques themselves.
+
+    The one computation of the mesh model: :func:`mesh_operating_point` (the steady
+    analyses, through the drivetrain's ``operating_point``) and the model in time
+    (:mod:`mltd_opt.analysis.handling.actuators`, whose wheel torques may sum to zero) both
+    call it.
+
+    Parameters
+    ----------
+    gear : GearTrain or LossyRatios
+        As :func:`mesh_operating_point`'s.
+    omega_wl, omega_wr : float or array or casadi.SX or casadi.MX
+        Wheel speeds [rad/s].
+    t_wl, t_wr : float or array or casadi.SX or casadi.MX
+        Delivered wheel torques [N m].
+    zeta : float or array or casadi.SX or casadi.MX
+        Their torque vectoring ratio (recorded only) [-].
+
+    Returns
+    -------
+    DrivetrainOperatingPoint
+        As :func:`mesh_operating_point`'s.
+    """
+    g = gear
     w_m = _g.motor_speed(omega_wl, omega_wr, g.r_m, g.k_r, g.k_l)
     w_dm = _g.dm_speed(omega_wl, omega_wr, g.k_r, g.k_l)
-    t_m0_lossless = wheel_torque_total_nm / g.r_m
-    t_dm_lossless = _g.dm_torque_for_zeta(zeta, t_m0_lossless, g.r_m, g.k_r, g.k_l)
-    t_m_lossless = _g.compensated_motor_torque(t_m0_lossless, t_dm_lossless, g.r_m)
+    t_m_lossless, _ = lossless_machine_torques(g, t_wl, t_wr)
     eps = ROLLING_POWER_EPS_W
     rolling = (t_wl, t_wr, omega_wl, omega_wr, g.k_r, g.k_l)
     e_p = _g.direction_factor(g.efficiency, t_m_lossless * w_m, eps)
