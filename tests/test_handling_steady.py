@@ -11,10 +11,13 @@ in time's own output:
   force, one load transfer, one tyre law per model);
 * a slow ramp steer reaches the equilibrium's a_y* within 1 %.
 
-Found on the way (Magic Formula tyre, 60 km/h, mu 1): a held 7 deg steer settles at a_y 8.31
-m/s^2 with the open differential, above the equilibrium's a_y* 8.25 limited by its
-``lateral_peak_front_left`` row: that row (each wheel on the rising side of its own curve)
-cuts off steady states past the light inner front wheel's peak, where the axle still gains.
+Found on the way (Magic Formula tyre, 60 km/h, mu 1): held steers of 7-8 deg settle, stable
+(every eigenvalue of the linearised model's real part below -0.39 1/s), at a_y 8.30-8.32
+m/s^2 with the open differential, with the light inner front wheel past its own peak (its
+slope at constant drive force -1350 to -2810 N/rad). The equilibrium's former per-wheel
+``lateral_peak_*`` rows forbade those states (a_y* 8.25, 1 % short of a 120 s ramp's 8.34);
+its per-axle rows (``lateral_peak_front``/``_rear``: the axle's force still rising in its
+slip angle) keep them and still keep Ipopt off the falling branch: a_y* 8.33.
 """
 
 from __future__ import annotations
@@ -101,26 +104,26 @@ def test_held_steer_settles_on_the_equilibrium(kind, tyre):
         np.testing.assert_allclose(spins, out["spin"], rtol=1e-6)
 
 
-def _ramp_peak(cfg, duration_s=40.0, steer_deg=12.0):
-    """Largest path a_y = |V| r of a slow steer ramp (0 to steer_deg over the run) and the
-    speed and torque split there."""
+def _ramp_peak(cfg, duration_s=120.0, steer_deg=12.0):
+    """Largest path a_y of a slow steer ramp (0 to steer_deg over the run) and the speed and
+    torque split there.
+
+    The path's a_y is the acceleration normal to the velocity, a_y cos(beta) - a_x sin(beta) of
+    the body-frame accelerations (forces / m): V (r + dbeta/dt), which is the equilibrium's
+    v^2/R = V r at a steady state. V r alone overstates it while the sideslip grows: with the
+    MLTD and the Magic Formula a 40 s ramp peaks at V r = 8.91 m/s^2 where the path's a_y is
+    8.63 (dbeta/dt -1 deg/s with the DM at its power limit), and that ramp is still too fast:
+    its peak path a_y is 0.97 % above the equilibrium at the same split, 0.16 % at 80 s, 0.01 %
+    at 320 s (the time model tracks the steady states as the ramp slows)."""
     s = common.setup(cfg, V_KMH, MU)
     t = s.times(duration_s)
     steer = math.radians(steer_deg) * np.clip((t - 1.0) / (duration_s - 2.0), 0.0, 1.0)
     tr = s.sim.run(s.x0(), common.inputs(steer, s.speed_mps, 1.0, s.mu))
     speed = np.hypot(tr.state("u"), tr.state("v"))
-    ay = speed * tr.state("r")
+    beta = tr.output("beta")
+    ay = tr.output("ay") * np.cos(beta) - tr.output("ax") * np.sin(beta)
     k = int(np.argmax(ay))
     return float(ay[k]), float(speed[k]), _split(tr.output("t_wl")[k], tr.output("t_wr")[k])
-
-
-_MF_MLTD_RAMP = (
-    "the ramp reaches 8.92 m/s^2 against the equilibrium's 8.58 at the same split (+4 %), its DM "
-    "at 6.0 kW in both: the equilibrium's dm_power row binds at a different T_dm for the same "
-    "split (the gear losses differ, see test_dm_torque_of_the_settled_state), and without "
-    "machine rows its lateral_peak_front_left row stops it at 8.67, short of the steady states "
-    "past the inner front wheel's peak that the model in time reaches"
-)
 
 
 @pytest.mark.slow
@@ -131,17 +134,16 @@ _MF_MLTD_RAMP = (
         # the yaw controller's split is not the optimum's: compare at the split it chose
         ("mltd", "friction_circle", 8.0, True),
         ("open_differential", "magic_formula", 12.0, False),
-        pytest.param(
-            "mltd",
-            "magic_formula",
-            12.0,
-            True,
-            marks=pytest.mark.xfail(strict=True, reason=_MF_MLTD_RAMP),
-        ),  # fmt: skip
+        ("mltd", "magic_formula", 12.0, True),
     ],
 )
 def test_slow_ramp_reaches_the_equilibrium_limit(kind, tyre, steer_deg, at_split):
-    """max a_y of a 40 s ramp within 1 % of the equilibrium's a_y* at the ramp's speed there."""
+    """max path a_y of a 120 s ramp within 1 % of the equilibrium's a_y* at the ramp's speed.
+
+    Regression: with the Magic Formula the equilibrium's per-wheel peak rows cut a_y* 1.0 %
+    (open differential) and 0.7 % (MLTD, at the ramp's split) below the steady states the
+    model in time reaches and holds; and the MLTD's 40 s ramp read as V r (+4 %, an xfail)
+    was a transient (see _ramp_peak). Measured: -0.01, -0.78, +0.03, +0.14 % in this order."""
     cfg = _cfg(kind, tyre)
     ay, speed, zeta = _ramp_peak(cfg, steer_deg=steer_deg)
     res = equilibrium_problem(cfg).solve(speed, 0.0, MU, zeta=zeta if at_split else None)

@@ -29,9 +29,16 @@ balances add -C_r F_z themselves, :func:`~mltd_opt.vehicle.steady_turn.body_bala
   data do not describe.
 * the Magic Formula (:class:`~mltd_opt.tyre.MagicFormula`): its own combined slip. The driven
   wheels' slip ratios are variables with a row F_x(alpha, kappa) = drive force - C_r F_z; the
-  rear wheels' too, with F_x = -C_r F_z (their rolling resistance); one row per wheel keeps
-  it on the rising side of its lateral curve (``lateral_peak_*``, the model's own
-  -dF_y/dalpha >= 0).
+  rear wheels' too, with F_x = -C_r F_z (their rolling resistance); one row per axle keeps
+  it on the rising side of its lateral curve (``lateral_peak_front``, ``lateral_peak_rear``:
+  the sum of its wheels' -dF_y/dalpha, each the model's own at constant drive force for a
+  driven wheel, at constant slip ratio for a rear one, >= 0). Per axle, not per wheel: a
+  light inner front wheel past its own peak while the axle still gains is a steady state the
+  model in time settles on and holds, stable (held 7-8 deg steers of the open differential at
+  60 km/h, mu 1, a_y 8.30-8.32 m/s^2, ``tests/test_handling_steady.py``); per-wheel rows
+  forbade it (a_y* 8.25 against 8.33 per axle, and 8.34 at the peak of a 120 s ramp). The
+  rows still keep Ipopt off the balance's drift solutions (an axle past its peak, the rear's
+  an unstable spin).
 
 Forces are scaled by the weight w = m g in the rows.
 """
@@ -163,16 +170,21 @@ def _magic_formula(tyre, veh, kin, drive, loads, mu, w):
     kappas = tuple(ca.SX.sym(f"kappa_{n}") for n in ("fl", "fr", "rl", "rr"))
     slip_x = _slip_forces(veh, drive, loads)
     sides = (1.0, -1.0, 1.0, -1.0)
-    f_x, f_y, rows, names, caps, phase = [], [], [], [], [], []
-    for i, (kap, fz, side, n) in enumerate(zip(kappas, loads, sides, WHEELS, strict=True)):
+    f_x, f_y, rising, caps, phase = [], [], [], [], []
+    for i, (kap, fz, side) in enumerate(zip(kappas, loads, sides, strict=True)):
         a_star = kin.speed_lateral[i] / kin.speed_longitudinal[i]  # tan(alpha), ISO
-        fx, fy, rising = tyre._wheel(a_star, kap, fz, mu, side, driven=i < 2)
+        fx, fy, rise = tyre._wheel(a_star, kap, fz, mu, side, driven=i < 2)
         f_x.append(fx)
         f_y.append(fy)
+        rising.append(rise)
         caps.append(tyre.lateral_capacity(fz, fx, mu))
         phase.append(tyre.lateral_phase(a_star, fz, mu, side))
-        rows.append(rising / w)
-        names.append(f"lateral_peak_{n}")
+    # a driven wheel's rising is its slope at constant F_x times (dF_x/dkappa)/F_z (> 0 on
+    # the longitudinal curve's rising side): the axle's slope, the sum of its wheels', times
+    # both wheels' factors
+    d_fl, d_fr = (ca.jacobian(f_x[i], kappas[i]) / loads[i] for i in (0, 1))
+    rows = [(rising[0] * d_fr + rising[1] * d_fl) / w, (rising[2] + rising[3]) / w]
+    names = ["lateral_peak_front", "lateral_peak_rear"]
     drive_rows = [(f_x[i] - slip_x[i]) / w for i in range(4)]
     return TyreForces(
         f_x=(drive[0], drive[1], 0.0, 0.0),
@@ -185,8 +197,8 @@ def _magic_formula(tyre, veh, kin, drive, loads, mu, w):
         guess=(0.0,) * 4,
         rows=(*drive_rows, *rows),
         row_names=(*(f"drive_force_{n}" for n in WHEELS), *names),
-        row_lower=(0.0,) * 8,
-        row_upper=(0.0,) * 4 + (np.inf,) * 4,
+        row_lower=(0.0,) * 6,
+        row_upper=(0.0,) * 4 + (np.inf,) * 2,
         spin_factor=tuple(1.0 + k for k in kappas),
         utilisation=tuple(mnp.fabs(p) for p in phase),
     )
