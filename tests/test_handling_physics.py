@@ -140,7 +140,8 @@ def _mltd_inverse(case):
     act = actuators_for(case)
     x = ca.SX.sym("x", 6)
     _, _, start = act._targets(x[4], x[5], x[2], x[3])
-    return ca.Function("inverse", [x], [ca.vertcat(*act._mltd_wheel_torques(x[0], x[1], x[2], x[3], start))])
+    t_wl, t_wr = act._mltd_wheel_torques(x[0], x[1], x[2], x[3], start)
+    return ca.Function("inverse", [x], [ca.vertcat(t_wl, t_wr)])
 
 
 @pytest.mark.parametrize("loss_model", ["mesh", "constant_eta_t"])

@@ -549,16 +549,13 @@ class MLTDDrivetrain(Drivetrain):
             omega_wl, omega_wr, t_wl, t_wr, zeta, torques, speeds, {"transmission": loss}
         )
 
-    def wheel_operating_point(
-        self, omega_wl, omega_wr, t_wl, t_wr, zeta=None
-    ) -> DrivetrainOperatingPoint:
+    def wheel_operating_point(self, omega_wl, omega_wr, t_wl, t_wr, zeta=None):
         """The operating point of the delivered wheel torques (T_wl, T_wr) themselves.
 
-        The form the actuators of the model in time call (their wheel torques may sum to zero,
-        where the (T_w, zeta) form of :meth:`operating_point`, the steady analyses', is
-        undefined). With the mesh model both forms are one computation
+        The model in time's form (its wheel torques may sum to zero, where the zeta of
+        :meth:`operating_point` is undefined). The mesh model's two forms are one computation
         (:func:`~mltd_opt.drivetrain.mltd_losses.mesh_wheel_point`); with the constant eta_t
-        this one is eqs 15-16 inverted, equal to the other's eqs 18-20 to rounding.
+        this is eqs 15-16 inverted, the other's eqs 18-20 to rounding.
 
         Parameters
         ----------
