@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import dataclasses
 from collections import OrderedDict
-from dataclasses import dataclass
 from functools import lru_cache
 
 import casadi as ca
@@ -29,61 +28,15 @@ from mltd_opt.analysis.cornering.fast_drivetrain import (
     _replaced,
     drivetrain_form,
 )
-from mltd_opt.machines import ElectricMachine
+from mltd_opt.machines import MachineEnvelope
 from mltd_opt.schema import SchemaError
 
 __all__ = [
-    "NumericEnvelope",
     "machine_envelopes",
     "pointwise_fields",
     "points_drivetrain",
     "points_gear_train",
 ]
-
-
-@dataclass(frozen=True)
-class NumericEnvelope:
-    """A machine's torque envelope with numpy fields (one value per point): what the top
-    speed reads of a machine.
-
-    Its corner speed and envelope ``T_max(omega)`` are
-    :class:`~mltd_opt.machines.ElectricMachine`'s own (the same property and method);
-    :meth:`scaled` is its ADVISOR scaling (the straight-drive machine of some kinds).
-
-    Parameters
-    ----------
-    peak_torque_nm, rated_power_w, max_speed_radps : ndarray
-        Peak torque [N m], rated power [W] and top speed [rad/s].
-    name : str
-        The machine's name in its drivetrain.
-    """
-
-    peak_torque_nm: object
-    rated_power_w: object
-    max_speed_radps: object
-    name: str = ""
-
-    base_speed_radps = ElectricMachine.base_speed_radps
-    max_torque_nm = ElectricMachine.max_torque_nm
-
-    def scaled(self, torque_scale, speed_scale) -> NumericEnvelope:
-        """The envelope scaled by ``kT`` (torque), ``kw`` (speed): power by ``kT kw``.
-
-        Parameters
-        ----------
-        torque_scale, speed_scale : float or ndarray
-            Factors [-] (as :meth:`ElectricMachine.scaled`).
-
-        Returns
-        -------
-        NumericEnvelope
-        """
-        return NumericEnvelope(
-            self.peak_torque_nm * torque_scale,
-            self.rated_power_w * torque_scale * speed_scale,
-            self.max_speed_radps * speed_scale,
-            self.name,
-        )
 
 
 def _section_fields(cfg, dt) -> dict[str, str]:
@@ -163,7 +116,7 @@ def _row_envelopes(dt, names: tuple, row: tuple) -> list[float]:
     return got
 
 
-def machine_envelopes(dt, values: dict) -> dict[str, NumericEnvelope]:
+def machine_envelopes(dt, values: dict) -> dict[str, MachineEnvelope]:
     """Each machine's envelope at every point, its drivetrain leaves ``values`` per point.
 
     The machine's own model builds it: once over symbols where it takes them (a DM's scale
@@ -180,7 +133,7 @@ def machine_envelopes(dt, values: dict) -> dict[str, NumericEnvelope]:
     Returns
     -------
     dict
-        Machine name -> :class:`NumericEnvelope` of (n,) arrays.
+        Machine name -> :class:`MachineEnvelope` of (n,) arrays.
     """
     names = tuple(values)
     machines = tuple(dt.electric_machines)
@@ -198,14 +151,14 @@ def machine_envelopes(dt, values: dict) -> dict[str, NumericEnvelope]:
         per_row = np.array([_row_envelopes(dt, names, tuple(map(float, r))) for r in uniq]).T
         rows = per_row[:, inverse.reshape(-1)]
     k = len(MACHINE_INPUTS)
-    return {m: NumericEnvelope(*rows[i * k : (i + 1) * k], name=m) for i, m in enumerate(machines)}
+    return {m: MachineEnvelope(*rows[i * k : (i + 1) * k], name=m) for i, m in enumerate(machines)}
 
 
 def points_drivetrain(dt, values: dict):
     """The drivetrain of many points: ``dt`` with its leaves ``values`` arrays (one per point).
 
     Its kinematics and operating points work elementwise; its machines are
-    :class:`NumericEnvelope` (:func:`machine_envelopes`).
+    :class:`MachineEnvelope` (:func:`machine_envelopes`).
 
     Parameters
     ----------

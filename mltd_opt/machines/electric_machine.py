@@ -68,7 +68,7 @@ from mltd_opt.machines._checks import check_scalar
 from mltd_opt.machines.loss_model import LossModel, _efficiency_from_losses
 from mltd_opt.units import RPM_TO_RADPS
 
-__all__ = ["ElectricMachine"]
+__all__ = ["ElectricMachine", "MachineEnvelope"]
 
 _POWER_SMOOTHING = 1e-4  # e of the smoothed |t s| in the inverter term (normalised units)
 
@@ -404,4 +404,50 @@ class ElectricMachine:
         kw = check_scalar(speed_scale, "speed_scale", allow_symbolic=True)
         return dataclasses.replace(
             self, torque_scale=self.torque_scale * kt, speed_scale=self.speed_scale * kw
+        )
+
+
+@dataclass(frozen=True)
+class MachineEnvelope:
+    """A machine's torque envelope alone, its numbers free: floats, arrays (one value per
+    point of a DOE) or CasADi symbols (inputs of a compiled kernel).
+
+    Its corner speed and ``T_max(omega)`` are :class:`ElectricMachine`'s own (the same property
+    and method, not a copy). Code that reads anything else of a machine (its losses) fails
+    here with AttributeError: it needs the machine itself.
+
+    Parameters
+    ----------
+    peak_torque_nm, rated_power_w, max_speed_radps : float or ndarray or casadi.SX or casadi.MX
+        Peak torque [N m], rated power [W] and top speed [rad/s].
+    name : str
+        The machine's name in its drivetrain.
+    """
+
+    peak_torque_nm: object
+    rated_power_w: object
+    max_speed_radps: object
+    name: str = ""
+
+    base_speed_radps = ElectricMachine.base_speed_radps
+    max_torque_nm = ElectricMachine.max_torque_nm
+
+    def scaled(self, torque_scale, speed_scale) -> MachineEnvelope:
+        """The envelope scaled as :meth:`ElectricMachine.scaled`: torque by ``kT``, speed by
+        ``kw``, power by ``kT kw``.
+
+        Parameters
+        ----------
+        torque_scale, speed_scale : float or ndarray or casadi.SX or casadi.MX
+            Factors [-].
+
+        Returns
+        -------
+        MachineEnvelope
+        """
+        return MachineEnvelope(
+            self.peak_torque_nm * torque_scale,
+            self.rated_power_w * torque_scale * speed_scale,
+            self.max_speed_radps * speed_scale,
+            self.name,
         )

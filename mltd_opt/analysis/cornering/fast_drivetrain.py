@@ -29,7 +29,7 @@ import casadi as ca
 import numpy as np
 
 from mltd_opt.drivetrain.base import LimitPoint
-from mltd_opt.machines import ElectricMachine
+from mltd_opt.machines import MachineEnvelope
 
 __all__ = [
     "DrivetrainForm",
@@ -182,25 +182,6 @@ def drivetrain_inputs(dt, form: DrivetrainForm | None = None) -> np.ndarray:
     return np.array([float(values[n]) for n in form.numbers] + env)
 
 
-@dataclass(frozen=True)
-class _Envelope:
-    """A machine's envelope over symbols: what the limit rows read of a machine.
-
-    Its peak torque [N m], rated power [W] and top speed [rad/s] are the kernel's inputs;
-    the corner speed and the envelope T_max(omega) are :class:`ElectricMachine`'s own
-    (the same property and method, not a copy). A limit row that reads anything else of a
-    machine fails here (AttributeError): that row needs more inputs.
-    """
-
-    peak_torque_nm: object
-    rated_power_w: object
-    max_speed_radps: object
-    name: str = ""
-
-    base_speed_radps = ElectricMachine.base_speed_radps
-    max_torque_nm = ElectricMachine.max_torque_nm
-
-
 def _replaced(obj, symbols: dict, prefix: str = ""):
     """A copy of a dataclass instance with the numeric fields named in ``symbols`` replaced."""
     changes = {}
@@ -244,7 +225,8 @@ def symbolic_drivetrain(form: DrivetrainForm, theta):
     if not form.machines:  # every number fixed (see drivetrain_form): the config's machines
         return form.template
     machines = {
-        m: _Envelope(*(sym[f"{m}.{q}"] for q in MACHINE_INPUTS), name=m) for m in form.machines
+        m: MachineEnvelope(*(sym[f"{m}.{q}"] for q in MACHINE_INPUTS), name=m)
+        for m in form.machines
     }
     dt.__dict__["electric_machines"] = machines  # a cached property: the instance's value wins
     if dt.electric_machines is not machines:

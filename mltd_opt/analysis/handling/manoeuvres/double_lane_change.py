@@ -19,12 +19,7 @@ import math
 import numpy as np
 
 from mltd_opt.analysis.handling import iso3888
-from mltd_opt.analysis.handling.manoeuvres.common import (
-    inputs,
-    result,
-    run_doc,
-    setup,
-)
+from mltd_opt.analysis.handling.manoeuvres import common
 from mltd_opt.analysis.handling.model import STATES
 from mltd_opt.units import KMH_TO_MPS
 
@@ -75,7 +70,7 @@ def _batch(s, speeds_kmh):
         x0 = np.asarray(s.sim.model.initial_state(v * KMH_TO_MPS))
         x0[STATES.index("X")] = -RUN_IN_M
         x0s.append(x0)
-        ws.append(inputs(0.0 * t, v * KMH_TO_MPS, 1.0, s.mu, driver=1.0))
+        ws.append(common.inputs(0.0 * t, v * KMH_TO_MPS, 1.0, s.mu, driver=1.0))
     traces = s.sim.run_many(np.column_stack(x0s), ws)
     ok = [clean(tr, s.car, h.vehicle_width_m, h.vehicle_length_m) for tr in traces]
     return traces, ok
@@ -91,14 +86,14 @@ def _highest(speeds, ok):
     return best
 
 
-@run_doc(
+@common.run_doc(
     "The highest clean entry speed of the ISO 3888-2 double lane change.",
     speed="Not used for the search (the grid is ``SPEEDS_KMH``); reported as given.",
     steer="Not used.",
     returns="``max_entry_speed_kmh`` (None if even the lowest grid speed hits a cone).",
 )
 def run(cfg, speed_kmh: float = 80.0, steer_deg=None, mu: float = 1.0, **kw):
-    s = setup(cfg, speed_kmh, mu, **kw)
+    s = common.setup(cfg, speed_kmh, mu, **kw)
     traces, ok = _batch(s, SPEEDS_KMH)
     speeds = list(SPEEDS_KMH)
     best = _highest(SPEEDS_KMH, ok)
@@ -117,7 +112,9 @@ def run(cfg, speed_kmh: float = 80.0, steer_deg=None, mu: float = 1.0, **kw):
         notes = (f"cones hit at {SPEEDS_KMH[0]:g} km/h",)
     elif best >= SPEEDS_KMH[-1]:
         notes = (f"clean up to the grid's top {best:g} km/h",)
-    return result(NAME, s, speed_kmh, traces, notes=notes, always={"max_entry_speed_kmh": best})
+    return common.result(
+        NAME, s, speed_kmh, traces, notes=notes, always={"max_entry_speed_kmh": best}
+    )
 
 
 def steer_amplitude_deg(tr) -> float:

@@ -16,14 +16,7 @@ import math
 import numpy as np
 
 from mltd_opt.analysis.handling import metrics as hm
-from mltd_opt.analysis.handling.manoeuvres.common import (
-    amplitude_rad,
-    finite_or_none,
-    inputs,
-    result,
-    run_doc,
-    setup,
-)
+from mltd_opt.analysis.handling.manoeuvres import common
 
 __all__ = ["run", "NAME", "FREQS_HZ"]
 
@@ -41,19 +34,19 @@ def _gain_phase(tr, f: float):
     return abs(h), math.degrees(math.atan2(h.imag, h.real))
 
 
-@run_doc(
+@common.run_doc(
     "Gain and phase of the yaw rate at 1 Hz and the -3 dB bandwidth.",
     speed="Speed [km/h].",
     steer="Road-wheel amplitude [deg]; default the linear bicycle's for 2 m/s^2.",
 )
 def run(cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float = 1.0, **kw):
-    s = setup(cfg, speed_kmh, mu, **kw)
-    amp = amplitude_rad(s, steer_deg, DEFAULT_AY_MPS2)
+    s = common.setup(cfg, speed_kmh, mu, **kw)
+    amp = common.amplitude_rad(s, steer_deg, DEFAULT_AY_MPS2)
     t = s.times(SETTLE_S + DURATION_S)
     on = t >= SETTLE_S
-    ws = [inputs(amp * on * np.sin(2 * math.pi * f * (t - SETTLE_S)), s.speed_mps, 1.0, s.mu)
+    ws = [common.inputs(amp * on * np.sin(2 * math.pi * f * (t - SETTLE_S)), s.speed_mps, 1.0, s.mu)
           for f in FREQS_HZ]  # fmt: skip
-    ws.append(inputs(amp * np.clip((t - SETTLE_S) / 0.1, 0.0, 1.0), s.speed_mps, 1.0, s.mu))
+    ws.append(common.inputs(amp * np.clip((t - SETTLE_S) / 0.1, 0.0, 1.0), s.speed_mps, 1.0, s.mu))
     traces = s.run_all(ws)
 
     def measure():
@@ -67,11 +60,11 @@ def run(cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float 
         m = {
             "yaw_rate_gain_1hz_per_s": g1,
             "yaw_rate_phase_1hz_deg": p1,
-            "bandwidth_hz": finite_or_none(hm.bandwidth(freqs, gains, dc)),
+            "bandwidth_hz": common.finite_or_none(hm.bandwidth(freqs, gains, dc)),
             "yaw_rate_gain_steady_per_s": dc,
             "steer_deg": math.degrees(amp),
         }
         open_band = f"the gain stays above -3 dB up to {freqs[-1]:g} Hz"
         return m, (open_band,) if m["bandwidth_hz"] is None else ()
 
-    return result(NAME, s, speed_kmh, traces, measure)
+    return common.result(NAME, s, speed_kmh, traces, measure)

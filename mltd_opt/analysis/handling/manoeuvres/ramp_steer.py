@@ -16,12 +16,7 @@ import math
 import numpy as np
 
 from mltd_opt.analysis.handling import metrics as hm
-from mltd_opt.analysis.handling.manoeuvres.common import (
-    inputs,
-    result,
-    run_doc,
-    setup,
-)
+from mltd_opt.analysis.handling.manoeuvres import common
 from mltd_opt.units import KMH_TO_MPS
 
 __all__ = ["run", "NAME", "signal", "metrics_of", "steer_at_ay"]
@@ -104,16 +99,18 @@ def steer_at_ay(tr, ay_mps2: float) -> float:
 def simulate(s, rate_deg_s: float = RATE_DEG_S, duration_s: float = DURATION_S):
     """The ramp's trace for a setup (left turn)."""
     t = s.times(SETTLE_S + duration_s)
-    return s.sim.run(s.x0(), inputs(signal(t, rate_deg_s), s.speed_mps, 1.0, s.mu))
+    return s.sim.run(s.x0(), common.inputs(signal(t, rate_deg_s), s.speed_mps, 1.0, s.mu))
 
 
-@run_doc(
+@common.run_doc(
     "Simulate the ramp steer and its ISO 4138 metrics.",
     speed="Speed [km/h].",
     steer="The ramp's final road-wheel steer [deg] (default RATE_DEG_S x DURATION_S = 7.5 deg).",
 )
 def run(cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float = 1.0, **kw):
-    s = setup(cfg, speed_kmh, mu, **kw)
+    s = common.setup(cfg, speed_kmh, mu, **kw)
     rate = RATE_DEG_S if steer_deg is None else steer_deg / DURATION_S
     tr = simulate(s, rate)
-    return result(NAME, s, speed_kmh, [tr], lambda: (metrics_of(tr, s.car.wheelbase, s.car.g), ()))
+    return common.result(
+        NAME, s, speed_kmh, [tr], lambda: (metrics_of(tr, s.car.wheelbase, s.car.g), ())
+    )

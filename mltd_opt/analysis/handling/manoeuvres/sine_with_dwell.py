@@ -25,13 +25,7 @@ import math
 
 import numpy as np
 
-from mltd_opt.analysis.handling.manoeuvres import ramp_steer
-from mltd_opt.analysis.handling.manoeuvres.common import (
-    inputs,
-    result,
-    run_doc,
-    setup,
-)
+from mltd_opt.analysis.handling.manoeuvres import common, ramp_steer
 
 __all__ = ["run", "NAME", "signal", "metrics_of", "SCALES"]
 
@@ -101,14 +95,14 @@ def metrics_of(tr, onset_s: float = SETTLE_S) -> dict:
     }
 
 
-@run_doc(
+@common.run_doc(
     "The sine-with-dwell series (or one amplitude) and the rule's pass or fail.",
     speed="Entry speed [km/h] (the rule: 80).",
     steer="One road-wheel amplitude [deg] instead of the scaled series.",
     mu="(the rule: a high-mu surface)",
 )
 def run(cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float = 1.0, **kw):
-    s = setup(cfg, speed_kmh, mu, **kw)
+    s = common.setup(cfg, speed_kmh, mu, **kw)
     traces, extra = [], {}
     if steer_deg is None:
         ramp = ramp_steer.simulate(s, duration_s=12.0)
@@ -120,7 +114,7 @@ def run(cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float 
         a0, scales = math.radians(steer_deg), (1.0,)
     t = s.times(SETTLE_S + completion_s() + AFTER_S)
     swd = s.run_all(
-        [inputs(signal(t, k * a0), s.speed_mps, (t < SETTLE_S).astype(float), s.mu)
+        [common.inputs(signal(t, k * a0), s.speed_mps, (t < SETTLE_S).astype(float), s.mu)
          for k in scales]
     )  # fmt: skip
     traces += swd
@@ -141,4 +135,4 @@ def run(cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float 
         )
         return m | extra | {"amplitudes_deg": [math.degrees(k * a0) for k in scales]}, ()
 
-    return result(NAME, s, speed_kmh, traces, measure)
+    return common.result(NAME, s, speed_kmh, traces, measure)

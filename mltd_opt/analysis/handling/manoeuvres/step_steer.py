@@ -15,14 +15,7 @@ import math
 import numpy as np
 
 from mltd_opt.analysis.handling import metrics as hm
-from mltd_opt.analysis.handling.manoeuvres.common import (
-    amplitude_rad,
-    finite_or_none,
-    inputs,
-    result,
-    run_doc,
-    setup,
-)
+from mltd_opt.analysis.handling.manoeuvres import common
 
 __all__ = ["run", "NAME", "signal", "metrics_of"]
 
@@ -70,27 +63,27 @@ def metrics_of(tr) -> dict:
     sgn = 1.0 if r_ss >= 0 else -1.0
     t_pk, r_pk = hm.peak(t, sgn * r, t_ref)
     out["yaw_rate_steady_dps"] = math.degrees(r_ss)
-    out["yaw_rate_response_time_s"] = finite_or_none(hm.response_time(t, r, t_ref, r_ss))
+    out["yaw_rate_response_time_s"] = common.finite_or_none(hm.response_time(t, r, t_ref, r_ss))
     out["yaw_rate_peak_time_s"] = t_pk - t_ref
     out["yaw_rate_overshoot_pct"] = 100.0 * (r_pk - abs(r_ss)) / abs(r_ss)
     out["lateral_acceleration_steady_mps2"] = ay_ss
-    out["lateral_acceleration_response_time_s"] = finite_or_none(
+    out["lateral_acceleration_response_time_s"] = common.finite_or_none(
         hm.response_time(t, ay, t_ref, ay_ss)
     )
     return out
 
 
-@run_doc(
+@common.run_doc(
     "Simulate the step steer and its ISO 7401 metrics.",
     steer="Road-wheel amplitude [deg] (negative: a right step); default the linear bicycle's\n"
     "        steer for 4 m/s^2.",
 )
 def run(cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float = 1.0, **kw):
-    s = setup(cfg, speed_kmh, mu, **kw)
-    amp = amplitude_rad(s, steer_deg, DEFAULT_AY_MPS2)
+    s = common.setup(cfg, speed_kmh, mu, **kw)
+    amp = common.amplitude_rad(s, steer_deg, DEFAULT_AY_MPS2)
     t = s.times(SETTLE_S + RAMP_S + HOLD_S)
-    tr = s.sim.run(s.x0(), inputs(signal(t, amp), s.speed_mps, 1.0, s.mu))
-    return result(
+    tr = s.sim.run(s.x0(), common.inputs(signal(t, amp), s.speed_mps, 1.0, s.mu))
+    return common.result(
         NAME, s, speed_kmh, [tr], lambda: (metrics_of(tr), ()),
         always={"steer_deg": math.degrees(amp)},
     )  # fmt: skip
