@@ -29,7 +29,6 @@ import mltd_opt.numeric as mnp
 from mltd_opt import schema
 from mltd_opt.drivetrain import vectoring_common as vc
 from mltd_opt.generated import brake_tv as _g
-from mltd_opt.machines import ElectricMachine
 
 __all__ = ["KIND", "BrakeTVSection", "BrakeTV"]
 
@@ -118,16 +117,6 @@ class BrakeTV(vc.SectionDrivetrain):
             vc.LimitRow("brake_torque_left", t_bl, -cap, cap, scale),
             vc.LimitRow("brake_torque_right", t_br, -cap, cap, scale),
         ]
-
-    def straight_drive_motor(self) -> ElectricMachine:
-        """The machine whose envelope through r_m and eta_t gives the straight tractive limit.
-
-        Returns
-        -------
-        ElectricMachine
-            M (the brakes add no drive torque).
-        """
-        return self.electric_machines["m"]
 
     @property
     def design_vector(self) -> dict[str, Any]:
