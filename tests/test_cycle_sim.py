@@ -122,9 +122,13 @@ def test_min_energy_never_worse_than_zero(urban):
 
 
 def test_min_energy_against_brute_force(cfg, urban):
-    """The batched search finds the dense grid's minimum (2001 splits) to within 0.5 W."""
-    c, res = urban
-    tr = res["min_energy"].trace
+    """The batched search finds the dense grid's minimum (2001 splits) to within 0.5 W.
+
+    On the paper's model, where a step's wheel speeds and drive force do not move with the
+    split (on the equilibrium they do: tests/test_cycle_equilibrium_split.py)."""
+    c, _ = urban
+    cfg = cfg.replace(vehicle__turn_model="paper")
+    tr = cycle_sim.simulate(cfg, c, "min_energy").trace
     dt = from_config(cfg)
     trac = np.flatnonzero((tr["tractive_force_n"] > 0) & (np.abs(tr["ay_mps2"]) > 0.5))[:25]
     assert trac.size > 5
@@ -258,8 +262,10 @@ def test_cli_cycle_json_contract(tmp_path):
         "cornering_resistance_n".split()
     )
     assert keys <= set(d)
-    assert d["turn_model"] == "equilibrium"  # the default; UDDS is straight: no steer, no drag
-    assert d["steer_deg"] == 0.0 and d["cornering_resistance_n"] == pytest.approx(0, abs=1e-6)
+    # the default; UDDS is straight, so the steer and the tyres' drag are only those that
+    # hold min_energy's split's yaw moment (its DM assists M: 0.1 deg, 0.05 N)
+    assert d["turn_model"] == "equilibrium"
+    assert 0.0 < d["steer_deg"] < 0.5 and 0.0 < d["cornering_resistance_n"] < 1.0
     assert d["cycle"] == "udds" and d["policy"] == "min_energy" and d["status"] == "ok"
     assert d["soc_start"] == 0.9 and d["soc_end"] < 0.9
     table = pq.read_table(d["trace_file"])

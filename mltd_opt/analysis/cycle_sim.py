@@ -13,7 +13,10 @@ Vectorised over the cycle's steps (no Python loop per step). The model, step by 
   (the derived turn geometry), so whatever the configured road loads and drivetrain include
   (e.g. cornering resistance, mesh losses) flows in. Traction steps take the policy's split
   (:mod:`mltd_opt.analysis.tv_policy`); every machine's electrical power is T omega + loss, the
-  spinning DM's no-load loss included.
+  spinning DM's no-load loss included. On the equilibrium (``vehicle.turn_model``, the
+  default) each step is instead one steady state at its applied split
+  (:mod:`mltd_opt.analysis.cycle_equilibrium`): its wheel speeds and drive force (which
+  carries the tyres' drag) feed the machines, T_dm, the regeneration limits and the energy.
 * **Drivetrain kinds.** Every kind of :data:`mltd_opt.drivetrain.KINDS`: the machines are the
   drivetrain's own (``electric_machines``, ``operating_point``), so the twin motors are two
   machines, each at its wheel's speed and torque, within its own envelope, with its own loss
@@ -41,6 +44,7 @@ import numpy as np
 from mltd_opt import drivetrain as drivetrains
 from mltd_opt.analysis import tv_policy
 from mltd_opt.analysis.conditions import Conditions
+from mltd_opt.analysis.cycle_equilibrium import at_split, equilibrium_steps, split_states
 from mltd_opt.analysis.cycle_regen import (
     SOC_ITERATIONS,
     RegenSteps,
@@ -235,20 +239,6 @@ def _state(cfg, cond):
     )
 
 
-def _equilibrium(cfg, cond, zeta):
-    """Each step one state of the steady-turn equilibrium (None on the paper's model).
-
-    The states are those of zeta = 0; the policy's split then shares the wheel torque out on
-    those wheel speeds and that drive force (as on the paper's model): the split's own effect
-    on the tyres' slip (through the yaw balance) is not carried into the step's state.
-    """
-    if not resolve(cfg).on_equilibrium:
-        return None
-    from mltd_opt.analysis.cruise_equilibrium import equilibrium_condition_points
-
-    return equilibrium_condition_points(cfg, cond, zeta)
-
-
 def _machine_powers(dt, op, moving) -> dict:
     """Electrical power [W] and loss [W] of each machine; zero at standstill."""
     out = {}
@@ -323,31 +313,41 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
     t0, dt_s, v, ax, kappa, grade = _steps(cycle)
     moving = v >= V_STOP_MPS
     cond = Conditions.create(np.maximum(v, V_STOP_MPS), ax, kappa, grade)
-    eq = _equilibrium(cfg, cond, 0.0)  # None on the paper's model
+    eq = equilibrium_steps(cfg, cond, 0.0)  # None on the paper's model
     op0, f_trac = (eq["op"], eq["tractive_force_n"]) if eq else (
         condition_operating_points(cfg, cond, 0.0)
     )  # fmt: skip
-    wl, wr = np.asarray(op0.omega_wl, float), np.asarray(op0.omega_wr, float)
-    f_trac = np.where(moving, np.asarray(f_trac, float), 0.0)
+    wl0, wr0 = np.asarray(op0.omega_wl, float), np.asarray(op0.omega_wr, float)
+    f_trac0 = np.where(moving, np.asarray(f_trac, float), 0.0)
     rw = veh.wheel_radius_m
-    traction = moving & (f_trac >= 0.0)
-    braking = moving & (f_trac < 0.0)
+    traction = moving & (f_trac0 >= 0.0)
 
-    # traction: the policy's split (decided on the traction steps only)
+    # traction: the policy's split (decided on the traction steps only; on the equilibrium on
+    # the states the split itself makes, SplitStates)
     zeta = np.zeros(v.size)
     act_limited = np.zeros(v.size, bool)
     if traction.any():
         sub = Conditions.create(*(a[traction] for a in (cond.speed_mps, ax, kappa, grade)))
+        states = split_states(cfg, dtr, policy, sub, eq, traction) if eq else None
         split = tv_policy.choose_split(
-            policy, cfg, dtr, sub, wl[traction], wr[traction], f_trac[traction] * rw
+            policy, cfg, dtr, sub, wl0[traction], wr0[traction], f_trac0[traction] * rw, states
         )
         zeta[traction] = split.zeta
         act_limited[traction] = split.actuator_limited
+    wl, wr = wl0, wr0
+    if eq:  # the equilibrium's state at the applied split feeds everything below
+        eq, zeta, _ = at_split(cfg, dtr, policy, cond, eq, zeta)
+        wl, wr = eq["omega_wl"], eq["omega_wr"]
+        f_trac = np.where(moving, eq["tractive_force_n"], 0.0)
+        traction = moving & (f_trac >= 0.0)
+    else:
+        f_trac = f_trac0
+    braking = moving & (f_trac < 0.0)
     t_w_traction = np.where(traction, f_trac, 0.0) * rw
     op_t = dtr.operating_point(wl, wr, t_w_traction, zeta)
     p_split = np.zeros(v.size)
     if np.any(zeta != 0.0):  # the split's cost against no vectoring, same steps
-        op_zero = dtr.operating_point(wl, wr, t_w_traction, 0.0)
+        op_zero = dtr.operating_point(wl0, wr0, np.where(traction, f_trac0, 0.0) * rw, 0.0)
         diff = tv_policy.machine_input_w(dtr, op_t) - tv_policy.machine_input_w(dtr, op_zero)
         p_split = np.where(traction, diff, 0.0)
 

@@ -60,6 +60,7 @@ __all__ = [
     "GRID_POINTS",
     "POLISH_ITERATIONS",
     "PolicySplit",
+    "SplitStates",
     "check_policy",
     "actuator_names",
     "split_machine_names",
@@ -245,9 +246,70 @@ class PolicySplit:
     actuator_limited: np.ndarray
 
 
-def _objective(policy, cfg, dt, samples, zeta):
+@dataclass(frozen=True)
+class SplitStates:
+    """The steady state's wheel speeds and wheel torque as polynomials in the split, per sample.
+
+    On the steady-turn equilibrium a split moves the state (the yaw balance's steer and slip,
+    the drive force that carries the tyres' drag), so a policy's search needs the wheel speeds
+    and the wheel torque at every candidate zeta. They are smooth in zeta; the cycle solves
+    the states at a few nodes over the zeta bounds and passes their interpolating polynomials
+    (:mod:`mltd_opt.analysis.cycle_sim`), then solves the chosen split's state itself.
+
+    Attributes
+    ----------
+    coefficients : ndarray
+        (3, N, K): omega_wl [rad/s], omega_wr [rad/s] and the wheel torque F_trac R_w [N m],
+        each sum_k c_k zeta^k per sample.
+    """
+
+    coefficients: np.ndarray
+
+    @classmethod
+    def fit(cls, nodes, values):
+        """The interpolating polynomials through the states at ``nodes``.
+
+        Parameters
+        ----------
+        nodes : array
+            (K,) distinct splits [-].
+        values : array
+            (3, N, K) omega_wl, omega_wr [rad/s] and the wheel torque [N m] at the nodes.
+
+        Returns
+        -------
+        SplitStates
+        """
+        nodes = np.asarray(nodes, float)
+        vander = nodes[:, None] ** np.arange(nodes.size)[None, :]  # values = c @ vander.T
+        return cls(np.asarray(values, float) @ np.linalg.inv(vander).T)
+
+    def at(self, zeta):
+        """(omega_wl, omega_wr, wheel torque) at splits ``zeta``: (N,), scalar or (1, G).
+
+        Parameters
+        ----------
+        zeta : float or ndarray
+            Splits [-]: a scalar or (N,) (one per sample), or (1, G) (a grid for every sample).
+
+        Returns
+        -------
+        tuple of ndarray
+            (N,) or (N, G) each.
+        """
+        z = np.asarray(zeta, float)
+        c = self.coefficients
+        if z.ndim == 2:
+            c = c[:, :, None, :]
+        pw = z[..., None] ** np.arange(c.shape[-1])
+        return tuple(np.sum(ci * pw, axis=-1) for ci in c)
+
+
+def _objective(policy, cfg, dt, samples, zeta, states=None):
     """Cost to minimise at splits ``zeta`` (broadcast with the samples) and admissibility."""
     wl, wr, t_w, v, ax, ay, grade = samples
+    if states is not None:  # the state moves with the split
+        wl, wr, t_w = states.at(zeta)
     op = dt.operating_point(wl, wr, t_w, zeta)
     admissible = _actuator_ok(dt, op)
     if policy == "min_energy":
@@ -284,11 +346,11 @@ def _golden_minimise(f, lo, hi):
     return best, np.minimum(f1, f2)
 
 
-def _golden_polish(policy, cfg, dt, samples, lo, hi):
+def _golden_polish(policy, cfg, dt, samples, lo, hi, states=None):
     """Golden-section polish of a policy's cost on [lo, hi] per sample; inadmissible = inf."""
 
     def f(z):
-        c, ok = _objective(policy, cfg, dt, samples, z)
+        c, ok = _objective(policy, cfg, dt, samples, z, states)
         return np.where(ok, c, np.inf)
 
     return _golden_minimise(f, lo, hi)
@@ -418,7 +480,7 @@ def beyond_grip(cfg, dt, speed_mps, ax_mps2, ay_mps2, grade_rad, candidates, sol
 
 
 def choose_split(
-    policy: str, cfg, dt, conditions, omega_wl, omega_wr, wheel_torque_nm
+    policy: str, cfg, dt, conditions, omega_wl, omega_wr, wheel_torque_nm, states=None
 ) -> PolicySplit:
     """The split of a policy at every sample (batched over the samples).
 
@@ -436,6 +498,9 @@ def choose_split(
         Front wheel speeds per sample [rad/s].
     wheel_torque_nm : ndarray
         Total delivered wheel torque F_trac R_w per sample [N m].
+    states : SplitStates, optional
+        The wheel speeds and wheel torque as functions of the split (the equilibrium's); by
+        default they stay ``omega_wl``, ``omega_wr`` and ``wheel_torque_nm`` at every split.
 
     Returns
     -------
@@ -453,14 +518,14 @@ def choose_split(
         col(a) for a in (omega_wl, omega_wr, wheel_torque_nm, c.speed_mps, c.ax_mps2, c.ay_mps2)
     ) + (col(c.grade_rad),)
     grid = np.unique(np.concatenate([np.linspace(lo, hi, GRID_POINTS), [0.0]]))
-    cost, ok = _objective(policy, cfg, dt, samples, grid[None, :])
+    cost, ok = _objective(policy, cfg, dt, samples, grid[None, :], states)
     k, best_cost = _grid_best(cost, ok)
     zeta = grid[k]
     # polish in the bracket of the neighbouring grid points
     a = grid[np.maximum(k - 1, 0)]
     b = grid[np.minimum(k + 1, grid.size - 1)]
     flat = tuple(s[:, 0] for s in samples)
-    z_pol, c_pol = _golden_polish(policy, cfg, dt, flat, a, b)
+    z_pol, c_pol = _golden_polish(policy, cfg, dt, flat, a, b, states)
     better = c_pol < best_cost
     zeta = np.where(better, z_pol, zeta)
     best_cost = np.where(better, c_pol, best_cost)
@@ -469,7 +534,7 @@ def choose_split(
     if np.array_equal(free, grid):
         free_best = np.min(cost, axis=1)
     else:
-        free_cost, _ = _objective(policy, cfg, dt, samples, free[None, :])
+        free_cost, _ = _objective(policy, cfg, dt, samples, free[None, :], states)
         free_best = np.min(free_cost, axis=1)
     tol = _ENERGY_TOL_W if policy == "min_energy" else _GRIP_TOL_MPS2
     limited = np.isfinite(free_best) & (free_best < best_cost - tol)

@@ -59,6 +59,7 @@ CODE = (
     "analysis/cornering/equilibrium_tyres.py",
     "analysis/cruise_equilibrium.py",
     "analysis/cruise_points.py",
+    "analysis/cycle_equilibrium.py",
     "analysis/cycle_regen.py",
     "analysis/cycle_sim.py",
     "analysis/energy_cruise.py",
