@@ -199,9 +199,9 @@ def test_file_duty_payload_keeps_the_file_weights(paper_cfg):
     """``--duty file``: the scenario file's speeds x turns; Table 2 costs more than the optimum."""
     from mltd_opt.codesign.payload import codesign_cli_payload
 
-    # the file's weights are kept (mechanics): on the paper's turn. On the equilibrium Ipopt
-    # finds no design meeting every requirement with the file's 20-140 km/h limit-turn duty
-    # ("infeasible"; not analysed further)
+    # the file's weights are kept (mechanics): on the paper's turn. On the equilibrium no
+    # design meets the file's 20-140 km/h limit-turn duty: the turns need more power than M
+    # has, and the reason names those rows (tests/test_codesign_infeasible.py)
     out = codesign_cli_payload(paper_cfg.replace(vehicle__turn_model="paper"), duty="file")
     assert out["scenarios"]["duty"] == "file" and "duty_shares" not in out["scenarios"]
     assert out["status"] == "ok"

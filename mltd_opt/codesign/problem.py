@@ -19,6 +19,7 @@ from mltd_opt.analysis.performance import LongitudinalDrive, battery_limit_w
 from mltd_opt.analysis.powertrain import TURNS, traction_motor
 from mltd_opt.codesign.design import CodesignResult, Design, Evaluation, base_dm
 from mltd_opt.codesign.duty import duty_points
+from mltd_opt.codesign.infeasible import explain, unattainable_rows
 from mltd_opt.codesign.nlp import (
     F_SCALE,
     IPOPT_OPTIONS,
@@ -453,6 +454,9 @@ class CodesignProblem:
         elif ret == _IPOPT_INFEASIBLE:
             status = Status.INFEASIBLE
             reason = f"Ipopt {ret}: no design within the bounds meets every requirement"
+            alone = unattainable_rows(self, pvec, lbx, ubx, ev.violations)
+            if alone:  # the rows that decide it, named (physics, not the solver)
+                reason = f"{reason}; {explain(self, alone)}"
         else:
             status = Status.FAILED
             reason = f"Ipopt {ret} after {iterations} iterations"
