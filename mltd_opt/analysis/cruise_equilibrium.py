@@ -207,8 +207,12 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
         ``op`` (DrivetrainOperatingPoint), ``tractive_force_n`` [N], ``steer_deg``,
         ``sideslip_deg`` [deg] (signed as the turn, > 0 left), ``cornering_resistance_n``
         (the tyres' slip power over v [N]), ``front_grip_n`` (the front tyres' grip left
-        beside their lateral forces [N]) and ``steady_state`` (bool), each of
-        ``conditions.shape``.
+        beside their lateral forces [N]), ``grip_margin_front_mps2`` and
+        ``grip_margin_rear_mps2`` (each axle's lateral capacity, the wheels' friction circles
+        beside their drive forces, minus its tyres' lateral force, over m [m/s^2]; -inf
+        without a steady state within the tyres), ``steady_state`` (bool) and
+        ``beyond_steer_lock`` (bool: no steady state only because the turn is tighter than
+        the steering lock allows), each of ``conditions.shape``.
     """
     from mltd_opt.analysis.cornering.equilibrium import _BETA, _DELTA
 
@@ -240,6 +244,13 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
     grip, f_y = st.outputs["grip"], st.outputs["axle_lateral"]
     front = np.sqrt(np.maximum((grip[:, 0] + grip[:, 1]) ** 2 - f_y[:, 0] ** 2, 0.0))
     nan = np.where(ok, 1.0, np.nan)
+    cap, f_w = st.outputs["capacity"], st.outputs["lateral_forces"]
+    lock = st.beyond_lock  # within the tyres, beyond the steering lock: the tyres' margin holds
+    margins = [  # each axle's lateral capacity minus its tyres' lateral force, over m [m/s^2]
+        np.where(ok | lock, cap[:, i] + cap[:, i + 1] - np.abs(f_w[:, i] + f_w[:, i + 1]), -np.inf)
+        / veh.mass_kg
+        for i in (0, 2)
+    ]
 
     def back(a):
         return np.asarray(a, float).reshape(shape)
@@ -252,7 +263,10 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
         "sideslip_deg": back(mirror * np.degrees(st.x[:, _BETA]) * nan),
         "cornering_resistance_n": back(st.outputs["power"][:, 3] / v * nan),
         "front_grip_n": back(front),
+        "grip_margin_front_mps2": back(np.where(np.isnan(margins[0]), -np.inf, margins[0])),
+        "grip_margin_rear_mps2": back(np.where(np.isnan(margins[1]), -np.inf, margins[1])),
         "steady_state": back(ok).astype(bool),
+        "beyond_steer_lock": back(lock).astype(bool),
     }
 
 

@@ -7,7 +7,7 @@ state (the yaw balance's steer and slip, the drive force that carries the tyres'
 
 1. the policy searches on the states the split makes: :func:`split_states` solves each traction
    step at :data:`SPLIT_NODES` over the zeta bounds and interpolates the wheel speeds and the
-   wheel torque in zeta (:class:`~mltd_opt.analysis.tv_policy.SplitStates`; on nds-8 the
+   wheel torque in zeta (:class:`~mltd_opt.analysis.SplitStates`; on nds-8 the
    chosen split's machine input is within 0.02 W of a dense search over 401 exact states);
 2. :func:`at_split` solves the chosen split's own state, and that one state feeds the machines,
    T_dm, the regeneration limits and the energy balance.
@@ -15,13 +15,15 @@ state (the yaw balance's steer and slip, the drive force that carries the tyres'
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from mltd_opt.analysis import tv_policy
 from mltd_opt.analysis.conditions import Conditions
 from mltd_opt.case import resolve
 
-__all__ = ["SPLIT_NODES", "equilibrium_steps", "split_states", "at_split"]
+__all__ = ["SPLIT_NODES", "SplitStates", "equilibrium_steps", "split_states", "at_split"]
 
 
 def equilibrium_steps(cfg, cond, zeta):
@@ -34,8 +36,101 @@ def equilibrium_steps(cfg, cond, zeta):
     return equilibrium_condition_points(cfg, cond, zeta)
 
 
-_EQ_KEYS = ("tractive_force_n", "steer_deg", "sideslip_deg", "cornering_resistance_n",
-            "front_grip_n", "steady_state")  # fmt: skip
+@dataclass(frozen=True)
+class SplitStates:
+    """The steady state's wheel speeds and wheel torque as polynomials in the split, per sample.
+
+    On the steady-turn equilibrium a split moves the state (the yaw balance's steer and slip,
+    the drive force that carries the tyres' drag), so a policy's search needs the wheel speeds
+    and the wheel torque at every candidate zeta. They are smooth in zeta; the cycle solves
+    the states at a few nodes over the zeta bounds and passes their interpolating polynomials
+    (:func:`split_states`), then solves the chosen split's state itself.
+
+    Attributes
+    ----------
+    coefficients : ndarray
+        (3, N, K) or (5, N, K): omega_wl [rad/s], omega_wr [rad/s] and the wheel torque
+        F_trac R_w [N m], and optionally the front and rear axles' grip margins [m/s^2]
+        (:func:`grip_margin_mps2`; each axle's is smooth in zeta, their minimum is not), each
+        sum_k c_k zeta^k per sample.
+    """
+
+    coefficients: np.ndarray
+
+    @classmethod
+    def fit(cls, nodes, values):
+        """The interpolating polynomials through the states at ``nodes``.
+
+        Parameters
+        ----------
+        nodes : array
+            (K,) distinct splits [-].
+        values : array
+            (3, N, K) omega_wl, omega_wr [rad/s] and the wheel torque [N m] at the nodes, or
+            (5, N, K) with the front and rear grip margins [m/s^2].
+
+        Returns
+        -------
+        SplitStates
+        """
+        nodes = np.asarray(nodes, float)
+        vander = nodes[:, None] ** np.arange(nodes.size)[None, :]  # values = c @ vander.T
+        return cls(np.asarray(values, float) @ np.linalg.inv(vander).T)
+
+    def at(self, zeta):
+        """(omega_wl, omega_wr, wheel torque) at splits ``zeta``: (N,), scalar or (1, G).
+
+        Parameters
+        ----------
+        zeta : float or ndarray
+            Splits [-]: a scalar or (N,) (one per sample), or (1, G) (a grid for every sample).
+
+        Returns
+        -------
+        tuple of ndarray
+            (N,) or (N, G) each.
+        """
+        return self._values(zeta, self.coefficients[:3])
+
+    def margin(self, zeta):
+        """The grip margin (the smaller axle's) at splits ``zeta``, as :meth:`at` [m/s^2].
+
+        Parameters
+        ----------
+        zeta : float or ndarray
+            Splits [-], as for :meth:`at`.
+
+        Returns
+        -------
+        ndarray
+            (N,) or (N, G).
+        """
+        if self.coefficients.shape[0] < 5:
+            raise ValueError("these SplitStates carry no grip margins (3 rows, not 5)")
+        front, rear = self._values(zeta, self.coefficients[3:5])
+        return np.minimum(front, rear)
+
+    @staticmethod
+    def _values(zeta, coefficients):
+        z = np.asarray(zeta, float)
+        c = coefficients
+        if z.ndim == 2:
+            c = c[:, :, None, :]
+        pw = z[..., None] ** np.arange(c.shape[-1])
+        return tuple(np.sum(ci * pw, axis=-1) for ci in c)
+
+
+_EQ_KEYS = (
+    "tractive_force_n",
+    "steer_deg",
+    "sideslip_deg",
+    "cornering_resistance_n",
+    "front_grip_n",
+    "grip_margin_front_mps2",
+    "grip_margin_rear_mps2",
+    "steady_state",
+    "beyond_steer_lock",
+)
 
 
 #: Nodes of the split's states for the policies' search, as fractions of the zeta bounds.
@@ -43,11 +138,11 @@ SPLIT_NODES = (-1.0, -0.5, 0.0, 0.5, 1.0)
 
 
 def split_states(cfg, dtr, policy, sub, eq0, traction):
-    """The traction steps' wheel speeds and wheel torque as polynomials in zeta (equilibrium).
+    """The traction steps' wheel speeds, wheel torque and grip margins as polynomials in zeta.
 
     The states at :data:`SPLIT_NODES` over the drivetrain's zeta bounds (one batched solve
     of all steps and nodes; zeta = 0's are ``eq0``'s), interpolated by
-    :class:`~mltd_opt.analysis.tv_policy.SplitStates`. A step with no steady state at a node
+    :class:`~mltd_opt.analysis.SplitStates`. A step with no steady state at a node
     keeps zeta = 0's state at every split (its chosen split's own state is solved after).
     None for the ``zero`` policy or a drivetrain that cannot vector.
     """
@@ -57,9 +152,7 @@ def split_states(cfg, dtr, policy, sub, eq0, traction):
     nodes = np.array([lo + (hi - lo) * (f + 1.0) / 2.0 for f in SPLIT_NODES])
     n, k = int(traction.sum()), nodes.size
     rw = cfg.vehicle.wheel_radius_m
-    base = np.stack([np.asarray(eq0["op"].omega_wl, float)[traction],
-                     np.asarray(eq0["op"].omega_wr, float)[traction],
-                     np.asarray(eq0["tractive_force_n"], float)[traction] * rw])  # fmt: skip
+    base = _node_values(eq0, rw)[:, traction]
     values = np.repeat(base[:, :, None], k, axis=2)
     solve = np.flatnonzero(nodes != 0.0)
     rep = lambda a: np.repeat(np.asarray(a, float)[:, None], solve.size, axis=1).ravel()  # noqa: E731
@@ -67,13 +160,26 @@ def split_states(cfg, dtr, policy, sub, eq0, traction):
         *(rep(a) for a in (sub.speed_mps, sub.ax_mps2, sub.curvature_per_m, sub.grade_rad))
     )
     pts = equilibrium_steps(cfg, cond, np.tile(nodes[solve], n))
-    op = pts["op"]
-    got = np.stack([np.asarray(op.omega_wl, float), np.asarray(op.omega_wr, float),
-                    np.asarray(pts["tractive_force_n"], float) * rw])  # fmt: skip
-    got = got.reshape(3, n, solve.size)
+    got = _node_values(pts, rw).reshape(-1, n, solve.size)
     steady = np.asarray(pts["steady_state"], bool).reshape(n, solve.size).all(axis=1)
+    steady &= np.all(np.isfinite(got), axis=(0, 2))
     values[:, :, solve] = np.where(steady[None, :, None], got, values[:, :, solve])
-    return tv_policy.SplitStates.fit(nodes, values)
+    # a step without a steady state at zeta = 0 has margins -inf: held at a finite -1e3 m/s^2
+    # (every split equally beyond) so that its polynomials stay finite
+    values = np.nan_to_num(values, nan=-1e3, neginf=-1e3, posinf=1e3)
+    return SplitStates.fit(nodes, values)
+
+
+def _node_values(pts, rw):
+    """omega_wl, omega_wr [rad/s], wheel torque [N m] and the two axles' grip margins
+    [m/s^2] of equilibrium states, stacked (5, ...)."""
+    return np.stack([
+        np.asarray(pts["op"].omega_wl, float),
+        np.asarray(pts["op"].omega_wr, float),
+        np.asarray(pts["tractive_force_n"], float) * rw,
+        np.asarray(pts["grip_margin_front_mps2"], float),
+        np.asarray(pts["grip_margin_rear_mps2"], float),
+    ])  # fmt: skip
 
 
 def at_split(cfg, dtr, policy, cond, eq0, zeta):
@@ -85,8 +191,9 @@ def at_split(cfg, dtr, policy, cond, eq0, zeta):
     tyres' drag) is in the state whose wheel speeds and drive force feed the machines, T_dm
     and the energy. A step goes back to zeta = 0 where its split's state is no steady state
     while zeta = 0's is, where the split's drive force turns negative (a braking step), or,
-    under ``min_energy``, where the split's state draws more than zeta = 0's (so the policy is
-    never worse than ``zero`` on the one model).
+    under ``min_energy``, where the split's state draws more than zeta = 0's, and under
+    ``max_grip`` where its grip margin is below zeta = 0's (so neither policy is worse than
+    ``zero`` on the one model, whatever the interpolation of :func:`split_states` missed).
 
     Returns
     -------
@@ -116,6 +223,11 @@ def at_split(cfg, dtr, policy, cond, eq0, zeta):
             st["omega_wl"][idx], st["omega_wr"][idx], st["tractive_force_n"][idx] * rw, 0.0
         )
         back |= p_z > tv_policy.machine_input_w(dtr, op0)
+    if policy == "max_grip":
+        margin = lambda d, i: np.minimum(  # noqa: E731
+            np.asarray(d["grip_margin_front_mps2"])[i], np.asarray(d["grip_margin_rear_mps2"])[i]
+        )
+        back |= margin(pts, slice(None)) < margin(st, idx)
     keep = ~back
     sel = idx[keep]
     for k in _EQ_KEYS:

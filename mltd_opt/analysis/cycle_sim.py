@@ -122,8 +122,10 @@ class CycleResult:
         steps [W h] (0 for ``zero``; < 0 where the split saves energy).
     grip_limited_share, actuator_limited_share : float
         Share of the moving steps whose (a_x, a_y) is beyond the tyres' grip at the applied
-        split (:func:`~mltd_opt.analysis.tv_policy.grip_margin_mps2` < 0; the model's drive and
-        brake force on the front axle, so braking steps are judged conservatively), and whose
+        split (:func:`~mltd_opt.analysis.tv_policy.grip_margin_mps2` < 0: on the equilibrium
+        the applied split's own state, -inf where no steady state exists within the tyres; on
+        the paper's model with the drive and brake force on the front axle, so braking steps
+        are judged conservatively), and whose
         policy was held back by the actuator's limits [-].
     beyond_grip_share : float
         Share of the moving steps beyond the grip at every split within the drivetrain's zeta
@@ -295,7 +297,9 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
         (the machines' bus power at the applied split minus at zeta = 0), ``grip_margin_mps2``,
         ``grip_limited``, ``beyond_grip`` (no split in the bounds keeps the step within grip),
         ``actuator_limited``, ``m_limited`` (a traction motor beyond its envelope),
-        ``battery_limited``.
+        ``battery_limited``; on the equilibrium also ``steer_deg``, ``sideslip_deg``,
+        ``cornering_resistance_n``, ``steady_state`` and ``beyond_steer_lock`` (a turn
+        tighter than the lock allows: no steady state, though the tyres would hold it).
 
     Raises
     ------
@@ -407,9 +411,13 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
     trace["soc"] = bat["soc"][:-1]
     trace["p_split_w"] = p_split
     margin = np.full(v.size, np.inf)
-    margin[moving] = tv_policy.grip_margin_mps2(
-        cfg, v[moving], ax[moving], trace["ay_mps2"][moving], grade[moving], zeta[moving]
-    )
+    if eq:  # the applied split's own state (tv_policy.grip_margin_mps2 on the equilibrium)
+        both = np.minimum(eq["grip_margin_front_mps2"], eq["grip_margin_rear_mps2"])
+        margin[moving] = both[moving]
+    else:
+        margin[moving] = tv_policy.grip_margin_mps2(
+            cfg, v[moving], ax[moving], trace["ay_mps2"][moving], grade[moving], zeta[moving]
+        )
     trace["grip_margin_mps2"] = margin
     trace["grip_limited"] = moving & (margin < 0.0)
     trace["beyond_grip"] = tv_policy.beyond_grip(
@@ -428,6 +436,7 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
         for k in ("steer_deg", "sideslip_deg", "cornering_resistance_n"):
             trace[k] = np.where(moving, eq[k], 0.0)
         trace["steady_state"] = ~moving | eq["steady_state"]
+        trace["beyond_steer_lock"] = moving & eq["beyond_steer_lock"]
     return _result(cfg, cycle, policy, dtr, trace, bat["converged"])
 
 
@@ -493,7 +502,9 @@ def _result(cfg, cycle, policy, dtr, trace, soc_converged: bool) -> CycleResult:
         "traction motor beyond its envelope": trace["m_limited"],
         "battery beyond its power": trace["battery_limited"],
         "tyres beyond their grip": trace["grip_limited"],
-        "no steady state of the equilibrium": ~trace.get("steady_state", np.True_),
+        "turn tighter than the steering lock allows": trace.get("beyond_steer_lock", np.False_),
+        "no steady state of the equilibrium": ~trace.get("steady_state", np.True_)
+        & ~trace.get("beyond_steer_lock", np.False_),
     }
     reasons = [
         f"{name} at {int((f & driven).sum())} of {dt_s.size} steps"

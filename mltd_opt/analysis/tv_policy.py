@@ -13,6 +13,11 @@ vectoring ratio zeta = (T_wr - T_wl)/(T_wr + T_wl) within what the drivetrain ca
     sample, within the actuator's limits. zeta = 0 is always a candidate, so it is never worse
     than ``zero`` (a vectoring actuator that only costs energy is left idle).
 
+On the steady-turn equilibrium (``vehicle.turn_model``, the default) a split moves the step's
+state, so the cycle passes the policies the states the split makes
+(:class:`~mltd_opt.analysis.cycle_equilibrium.SplitStates`), and the grip margin and
+:func:`beyond_grip` are the equilibrium's own (one check, the model of the energy).
+
 The actuator's limits: zeta within the drivetrain's ``zeta_bounds`` and every machine that
 carries the split (:func:`split_machine_names`: the vectoring actuator, e.g. the MLTD's DM; for
 twin motors both motors, since zeta moves torque from one to the other) inside its
@@ -60,7 +65,6 @@ __all__ = [
     "GRID_POINTS",
     "POLISH_ITERATIONS",
     "PolicySplit",
-    "SplitStates",
     "check_policy",
     "actuator_names",
     "split_machine_names",
@@ -186,9 +190,15 @@ def _grade_force_n(veh, v, ax, grade):
 def grip_margin_mps2(cfg, speed_mps, ax_mps2, ay_mps2, grade_rad, zeta) -> np.ndarray:
     """Remaining lateral grip: the smaller axle's lateral capacity minus its lateral force [m/s^2].
 
-    From :func:`mltd_opt.vehicle.cornering_state` (the steady-state model the cornering NLP
-    constrains) with the config's tyre model and road adhesion (``cfg.cycle.road_adhesion``):
-    ``min(front limit - |F_yf|, rear limit - |F_yr|) / m``. A right turn (a_y < 0) is the
+    On the paper's model from :func:`mltd_opt.vehicle.cornering_state` (the steady-state model
+    the cornering NLP constrains) with the config's tyre model and road adhesion
+    (``cfg.cycle.road_adhesion``): ``min(front limit - |F_yf|, rear limit - |F_yr|) / m``. On
+    the equilibrium (``vehicle.turn_model``) the same difference of the sample's own steady
+    state at its split (the state whose forces feed the energy,
+    :func:`~mltd_opt.analysis.cruise_equilibrium.equilibrium_condition_points`): each axle's
+    friction-circle capacity minus its tyres' lateral force; it is 0 at the equilibrium's
+    limit turn a_y*(zeta) (the saturated axle), and ``-inf`` where the sample has no steady
+    state within the tyres (beyond a_y*(zeta)). A right turn (a_y < 0) is the
     mirror of the left turn (zeta negated). The grade enters through the tractive force: the
     model is evaluated at the a_x that gives the same tractive force on the level. Where a
     front wheel's drive force exceeds its grip the margin is ``-inf``. Negative: the sample's
@@ -212,6 +222,8 @@ def grip_margin_mps2(cfg, speed_mps, ax_mps2, ay_mps2, grade_rad, zeta) -> np.nd
     v, ax, ay, grade, z = np.broadcast_arrays(
         *(np.asarray(a, float) for a in (speed_mps, ax_mps2, ay_mps2, grade_rad, zeta))
     )
+    if resolve(cfg).on_equilibrium:
+        return _equilibrium_margin(cfg, v, ax, ay, grade, z)
     ax_level = ax + _grade_force_n(veh, v, ax, grade) / veh.mass_kg
     side = np.where(ay < 0, -1.0, 1.0)
     with np.errstate(invalid="ignore"):
@@ -230,6 +242,18 @@ def grip_margin_mps2(cfg, speed_mps, ax_mps2, ay_mps2, grade_rad, zeta) -> np.nd
     return np.where(np.isnan(margin), -np.inf, margin)
 
 
+def _equilibrium_margin(cfg, v, ax, ay, grade, zeta):
+    """:func:`grip_margin_mps2` on the equilibrium: the smaller axle's margin of each state."""
+    from mltd_opt.analysis.conditions import Conditions
+    from mltd_opt.analysis.cruise_equilibrium import equilibrium_condition_points
+
+    shape = v.shape
+    flat = [np.asarray(a, float).ravel() for a in (v, ax, ay, grade, zeta)]
+    cond = Conditions.create(flat[0], flat[1], flat[2] / flat[0] ** 2, flat[3])
+    pts = equilibrium_condition_points(cfg, cond, flat[4])
+    return np.minimum(pts["grip_margin_front_mps2"], pts["grip_margin_rear_mps2"]).reshape(shape)
+
+
 @dataclass(frozen=True)
 class PolicySplit:
     """The splits a policy chose.
@@ -246,65 +270,6 @@ class PolicySplit:
     actuator_limited: np.ndarray
 
 
-@dataclass(frozen=True)
-class SplitStates:
-    """The steady state's wheel speeds and wheel torque as polynomials in the split, per sample.
-
-    On the steady-turn equilibrium a split moves the state (the yaw balance's steer and slip,
-    the drive force that carries the tyres' drag), so a policy's search needs the wheel speeds
-    and the wheel torque at every candidate zeta. They are smooth in zeta; the cycle solves
-    the states at a few nodes over the zeta bounds and passes their interpolating polynomials
-    (:mod:`mltd_opt.analysis.cycle_sim`), then solves the chosen split's state itself.
-
-    Attributes
-    ----------
-    coefficients : ndarray
-        (3, N, K): omega_wl [rad/s], omega_wr [rad/s] and the wheel torque F_trac R_w [N m],
-        each sum_k c_k zeta^k per sample.
-    """
-
-    coefficients: np.ndarray
-
-    @classmethod
-    def fit(cls, nodes, values):
-        """The interpolating polynomials through the states at ``nodes``.
-
-        Parameters
-        ----------
-        nodes : array
-            (K,) distinct splits [-].
-        values : array
-            (3, N, K) omega_wl, omega_wr [rad/s] and the wheel torque [N m] at the nodes.
-
-        Returns
-        -------
-        SplitStates
-        """
-        nodes = np.asarray(nodes, float)
-        vander = nodes[:, None] ** np.arange(nodes.size)[None, :]  # values = c @ vander.T
-        return cls(np.asarray(values, float) @ np.linalg.inv(vander).T)
-
-    def at(self, zeta):
-        """(omega_wl, omega_wr, wheel torque) at splits ``zeta``: (N,), scalar or (1, G).
-
-        Parameters
-        ----------
-        zeta : float or ndarray
-            Splits [-]: a scalar or (N,) (one per sample), or (1, G) (a grid for every sample).
-
-        Returns
-        -------
-        tuple of ndarray
-            (N,) or (N, G) each.
-        """
-        z = np.asarray(zeta, float)
-        c = self.coefficients
-        if z.ndim == 2:
-            c = c[:, :, None, :]
-        pw = z[..., None] ** np.arange(c.shape[-1])
-        return tuple(np.sum(ci * pw, axis=-1) for ci in c)
-
-
 def _objective(policy, cfg, dt, samples, zeta, states=None):
     """Cost to minimise at splits ``zeta`` (broadcast with the samples) and admissibility."""
     wl, wr, t_w, v, ax, ay, grade = samples
@@ -314,6 +279,8 @@ def _objective(policy, cfg, dt, samples, zeta, states=None):
     admissible = _actuator_ok(dt, op)
     if policy == "min_energy":
         cost = machine_input_w(dt, op)
+    elif states is not None:
+        cost = -states.margin(zeta)
     else:
         cost = -grip_margin_mps2(cfg, v, ax, ay, grade, zeta)
     cost = np.broadcast_to(cost, np.broadcast_shapes(np.shape(cost), np.shape(zeta))).copy()
@@ -411,6 +378,12 @@ def beyond_grip(cfg, dt, speed_mps, ax_mps2, ay_mps2, grade_rad, candidates, sol
         or where the straight-driving screen finds no turn at all.
     ``"search"``
         :func:`best_grip_margin_mps2` < 0 (the batched 1-D search of the ``max_grip`` policy).
+    ``"equilibrium"`` (default on the equilibrium, ``vehicle.turn_model``)
+        The equilibrium's own limit turn: |a_y| > a_y*(v, a_x) of
+        :meth:`~mltd_opt.analysis.cornering.equilibrium.EquilibriumProblem.solve` over the zeta
+        bounds without machine rows (Ipopt, one solve per candidate), at the level-equivalent
+        a_x and ``cycle.road_adhesion``; the search where a sample is outside its range or
+        the solve fails, beyond where the straight-driving screen finds no turn.
 
     Samples outside the cornering model's range (v < 0.5 m/s, |a_x| > 10 m/s^2) and turns
     tighter than the wheelbase (v^2/|a_y| < L, where the NLP's turn-radius row, a geometric
@@ -426,7 +399,7 @@ def beyond_grip(cfg, dt, speed_mps, ax_mps2, ay_mps2, grade_rad, candidates, sol
         Per sample (1-D): v [m/s], a_x and signed a_y [m/s^2], grade [rad].
     candidates : ndarray of bool
         The samples to examine.
-    solver : {"fast", "search"}, optional
+    solver : {"fast", "search", "equilibrium"}, optional
         Method (default as above).
 
     Returns
@@ -444,11 +417,16 @@ def beyond_grip(cfg, dt, speed_mps, ax_mps2, ay_mps2, grade_rad, candidates, sol
     if idx.size == 0:
         return out
     v, ax, ay, grade = (np.asarray(a, float)[idx] for a in (speed_mps, ax_mps2, ay_mps2, grade_rad))
+    if resolve(cfg).on_equilibrium and solver is None:
+        solver = "equilibrium"
+    if solver == "equilibrium":
+        out[idx] = _beyond_on_equilibrium(cfg, dt, v, ax, ay, grade)
+        return out
     problem = cornering.problem_for(cfg, machine_limits=False)
     if solver is None:
         solver = "fast" if fast.covers(problem) else "search"
     if solver not in ("fast", "search"):
-        raise ValueError(f"solver must be 'fast' or 'search', got {solver!r}")
+        raise ValueError(f"solver must be 'fast', 'search' or 'equilibrium', got {solver!r}")
     ax_level = ax + _grade_force_n(cfg.vehicle, v, ax, grade) / cfg.vehicle.mass_kg
     in_range = (v >= 0.5) & (v <= 100.0) & (np.abs(ax_level) <= 10.0)
     # a turn tighter than the wheelbase: the NLP's radius row, not the tyres, bounds a_y*
@@ -479,6 +457,33 @@ def beyond_grip(cfg, dt, speed_mps, ax_mps2, ay_mps2, grade_rad, candidates, sol
     return out
 
 
+def _beyond_on_equilibrium(cfg, dt, v, ax, ay, grade):
+    """``beyond_grip``'s ``"equilibrium"`` method on the candidates (1-D arrays)."""
+    from mltd_opt.analysis.cornering.equilibrium import equilibrium_problem
+    from mltd_opt.status import Status
+
+    prob = equilibrium_problem(cfg, machine_limits=False)
+    ax_level = ax + _grade_force_n(cfg.vehicle, v, ax, grade) / cfg.vehicle.mass_kg
+    mu = cfg.cycle.road_adhesion
+    beyond = np.zeros(v.size, bool)
+    search = np.zeros(v.size, bool)
+    for i in range(v.size):
+        try:
+            r = prob.solve(v[i], ax_level[i], mu, turn="right" if ay[i] < 0 else "left")
+        except ValueError:  # outside the cornering model's range
+            search[i] = True
+            continue
+        if r.ok:
+            beyond[i] = abs(ay[i]) > r.ay_max_mps2
+        else:
+            beyond[i] = str(r.status) == str(Status.INFEASIBLE)
+            search[i] = not beyond[i]
+    if search.any():
+        _, m = best_grip_margin_mps2(cfg, dt, v[search], ax[search], ay[search], grade[search])
+        beyond[search] = m < 0.0
+    return beyond
+
+
 def choose_split(
     policy: str, cfg, dt, conditions, omega_wl, omega_wr, wheel_torque_nm, states=None
 ) -> PolicySplit:
@@ -499,8 +504,10 @@ def choose_split(
     wheel_torque_nm : ndarray
         Total delivered wheel torque F_trac R_w per sample [N m].
     states : SplitStates, optional
-        The wheel speeds and wheel torque as functions of the split (the equilibrium's); by
-        default they stay ``omega_wl``, ``omega_wr`` and ``wheel_torque_nm`` at every split.
+        The wheel speeds, wheel torque and grip margin as functions of the split (the
+        equilibrium's, :class:`~mltd_opt.analysis.cycle_equilibrium.SplitStates`); by default
+        they stay ``omega_wl``, ``omega_wr`` and ``wheel_torque_nm`` at every split and the
+        margin is :func:`grip_margin_mps2`.
 
     Returns
     -------

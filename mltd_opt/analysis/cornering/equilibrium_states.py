@@ -24,6 +24,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from mltd_opt.analysis.cornering.equilibrium import _DELTA
+
 __all__ = ["EquilibriumStates", "equilibrium_states", "NEWTON_TOL"]
 
 #: Largest scaled residual of a converged state (the rows are forces over m g) [-].
@@ -46,12 +48,16 @@ class EquilibriumStates:
         Output name -> (N, k) array, as :meth:`~.equilibrium.EquilibriumProblem.evaluate`.
     fallback : int
         Points Newton left to Ipopt.
+    beyond_lock : ndarray of bool, optional
+        (N,) the state is within every row and bound but the steering lock: a turn tighter
+        than the car's smallest radius at that speed, not a question of the tyres.
     """
 
     ok: np.ndarray
     x: np.ndarray
     outputs: dict
     fallback: int
+    beyond_lock: np.ndarray | None = None
 
 
 def _functions(problem):
@@ -155,9 +161,15 @@ def equilibrium_states(problem, speed_mps, ax_mps2, mu, lateral_accel_mps2, zeta
         axis=1,
         initial=0.0,
     )
-    inside = np.all((x >= lbx - 1e-9) & (x <= ubx + 1e-9), axis=1)
-    ok = (viol <= 1e-6) & inside & np.all(np.isfinite(x), axis=1)
-    return EquilibriumStates(ok=ok, x=x, outputs=outputs, fallback=fallback)
+    within = (x >= lbx - 1e-9) & (x <= ubx + 1e-9)
+    inside = np.all(within, axis=1)
+    rows_ok = (viol <= 1e-6) & np.all(np.isfinite(x), axis=1)
+    ok = rows_ok & inside
+    delta = _DELTA
+    others = np.all(np.delete(within, delta, axis=1), axis=1)
+    beyond_lock = rows_ok & others & ~within[:, delta] & converged
+    return EquilibriumStates(ok=ok, x=x, outputs=outputs, fallback=fallback,
+                             beyond_lock=beyond_lock)  # fmt: skip
 
 
 def _evaluate(f, x, p, nu):
