@@ -178,7 +178,7 @@ def _state(problem, v, mu, a_y, zeta):
     return (x, out) if ok else (None, None)
 
 
-def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None) -> dict:
+def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None, x0=None) -> dict:
     """Every machine's operating point at given conditions, each one equilibrium state.
 
     :func:`~mltd_opt.analysis.powertrain.condition_operating_points` on the equilibrium (a
@@ -200,6 +200,10 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
         The split per condition [-] (vehicle frame, broadcast to ``conditions.shape``).
     mu : float, optional
         Peak adhesion of the road [-]; default ``cycle.road_adhesion``.
+    x0 : array, optional
+        Starting points of the states, (``conditions.size``, nx), e.g. the ``x`` of these
+        conditions at another split (Newton then takes fewer steps); default the linear
+        bicycle's.
 
     Returns
     -------
@@ -212,7 +216,8 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
         beside their drive forces, minus its tyres' lateral force, over m [m/s^2]; -inf
         without a steady state within the tyres), ``steady_state`` (bool) and
         ``beyond_steer_lock`` (bool: no steady state only because the turn is tighter than
-        the steering lock allows), each of ``conditions.shape``.
+        the steering lock allows), each of ``conditions.shape``, and ``x`` (the states'
+        variables in the left-turn frame, (``conditions.size``, nx)).
     """
     from mltd_opt.analysis.cornering.equilibrium import _BETA, _DELTA
 
@@ -229,7 +234,7 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
     g, c_r = veh.gravity_mps2, veh.rolling_resistance_coefficient
     ax_eff = ax + g * np.sin(grade) + c_r * g * (np.cos(grade) - 1.0)
     mu = case.config.cycle.road_adhesion if mu is None else float(mu)
-    st = _states(case, v, ax_eff, mu, v * v * np.abs(kappa), mirror * zeta)
+    st = _states(case, v, ax_eff, mu, v * v * np.abs(kappa), mirror * zeta, x0)
     ok = st.ok
     spin = st.outputs["spin"]
     w_l = np.where(mirror > 0, spin[:, 0], spin[:, 1])
@@ -267,6 +272,7 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
         "grip_margin_rear_mps2": back(np.where(np.isnan(margins[1]), -np.inf, margins[1])),
         "steady_state": back(ok).astype(bool),
         "beyond_steer_lock": back(lock).astype(bool),
+        "x": st.x,
     }
 
 
@@ -274,7 +280,7 @@ _STATES_CACHE: dict = {}
 _STATES_CACHE_SIZE = 8
 
 
-def _states(case, v, a_x, mu, a_y, zeta):
+def _states(case, v, a_x, mu, a_y, zeta, x0=None):
     """:func:`~.cornering.equilibrium_states.equilibrium_states` of the case's equilibrium.
 
     The states of zeta = 0 do not depend on the drivetrain (every kind drives its front
@@ -285,11 +291,12 @@ def _states(case, v, a_x, mu, a_y, zeta):
     from mltd_opt.analysis.cornering.equilibrium_states import equilibrium_states
 
     key = None
-    if not np.any(zeta):
+    if not np.any(zeta) and x0 is None:
         key = (case.vehicle, case.tyre, float(mu), *(a.tobytes() for a in (v, a_x, a_y)))
         if key in _STATES_CACHE:
             return _STATES_CACHE[key]
-    st = equilibrium_states(equilibrium_problem(case, machine_limits=False), v, a_x, mu, a_y, zeta)
+    prob = equilibrium_problem(case, machine_limits=False)
+    st = equilibrium_states(prob, v, a_x, mu, a_y, zeta, x0=x0)
     if key is not None:
         if len(_STATES_CACHE) >= _STATES_CACHE_SIZE:
             _STATES_CACHE.pop(next(iter(_STATES_CACHE)))

@@ -26,14 +26,14 @@ from mltd_opt.case import resolve
 __all__ = ["SPLIT_NODES", "SplitStates", "equilibrium_steps", "split_states", "at_split"]
 
 
-def equilibrium_steps(cfg, cond, zeta):
+def equilibrium_steps(cfg, cond, zeta, x0=None):
     """Each step one state of the steady-turn equilibrium at its split (None on the paper's
     model): :func:`~mltd_opt.analysis.cruise_equilibrium.equilibrium_condition_points`."""
     if not resolve(cfg).on_equilibrium:
         return None
     from mltd_opt.analysis.cruise_equilibrium import equilibrium_condition_points
 
-    return equilibrium_condition_points(cfg, cond, zeta)
+    return equilibrium_condition_points(cfg, cond, zeta, x0=x0)
 
 
 @dataclass(frozen=True)
@@ -159,7 +159,8 @@ def split_states(cfg, dtr, policy, sub, eq0, traction):
     cond = Conditions.create(
         *(rep(a) for a in (sub.speed_mps, sub.ax_mps2, sub.curvature_per_m, sub.grade_rad))
     )
-    pts = equilibrium_steps(cfg, cond, np.tile(nodes[solve], n))
+    x0 = np.repeat(np.asarray(eq0["x"])[traction], solve.size, axis=0)  # from zeta = 0's
+    pts = equilibrium_steps(cfg, cond, np.tile(nodes[solve], n), x0)
     got = _node_values(pts, rw).reshape(-1, n, solve.size)
     steady = np.asarray(pts["steady_state"], bool).reshape(n, solve.size).all(axis=1)
     steady &= np.all(np.isfinite(got), axis=(0, 2))
@@ -212,7 +213,7 @@ def at_split(cfg, dtr, policy, cond, eq0, zeta):
         *(np.asarray(a, float)[idx] for a in (cond.speed_mps, cond.ax_mps2,
                                                cond.curvature_per_m, cond.grade_rad))
     )  # fmt: skip
-    pts = equilibrium_steps(cfg, sub, zeta[idx])
+    pts = equilibrium_steps(cfg, sub, zeta[idx], np.asarray(eq0["x"])[idx])
     f_z = np.asarray(pts["tractive_force_n"], float)
     back = ~pts["steady_state"] & st["steady_state"][idx]
     back |= f_z < 0.0

@@ -80,7 +80,9 @@ def _functions(problem):
     return problem._batched_functions
 
 
-def equilibrium_states(problem, speed_mps, ax_mps2, mu, lateral_accel_mps2, zeta, mass_kg=None):
+def equilibrium_states(
+    problem, speed_mps, ax_mps2, mu, lateral_accel_mps2, zeta, mass_kg=None, x0=None
+):
     """The equilibrium's steady states at N conditions (left turns, a_y >= 0).
 
     Parameters
@@ -93,6 +95,10 @@ def equilibrium_states(problem, speed_mps, ax_mps2, mu, lateral_accel_mps2, zeta
         and the split zeta [-] in the turn's frame.
     mass_kg : float or array, optional
         Vehicle mass [kg] (default the vehicle's).
+    x0 : array, optional
+        (N, nx) starting points (e.g. the states at another split); rows that are not finite,
+        and by default all, start from the linear bicycle
+        (:meth:`~.equilibrium.EquilibriumProblem.initial_guesses`).
 
     Returns
     -------
@@ -112,6 +118,10 @@ def equilibrium_states(problem, speed_mps, ax_mps2, mu, lateral_accel_mps2, zeta
     rows, residuals, unknown = _functions(problem)
     p = np.column_stack([v, ax, mu_, m, np.ones(n)])
     x = problem.initial_guesses(v, ax, mu_, m, ay0=ay) if n else np.zeros((0, problem.nx))
+    if x0 is not None and n:
+        x0 = np.asarray(x0, float).reshape(n, problem.nx)
+        good = np.all(np.isfinite(x0), axis=1)
+        x[good] = x0[good]
     x[:, 0], x[:, 1] = ay, z
     lbx, ubx = problem._bounds(1.0)
     res = np.full(n, np.inf)
