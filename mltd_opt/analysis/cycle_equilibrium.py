@@ -6,8 +6,8 @@ moving step is one steady state of the equilibrium (batched Newton,
 state (the yaw balance's steer and slip, the drive force that carries the tyres' drag), so
 
 1. the policy searches on the states the split makes: :func:`split_states` solves each traction
-   step at :data:`SPLIT_NODES` over the zeta bounds and interpolates the wheel speeds and the
-   wheel torque in zeta (:class:`~mltd_opt.analysis.SplitStates`; on nds-8 the
+   step at :data:`SPLIT_NODES` over the zeta bounds and interpolates the wheel speeds, the
+   wheel torque and the axles' grip margins in zeta (:class:`SplitStates`; on nds-8 the
    chosen split's machine input is within 0.02 W of a dense search over 401 exact states);
 2. :func:`at_split` solves the chosen split's own state, and that one state feeds the machines,
    T_dm, the regeneration limits and the energy balance.
@@ -38,7 +38,7 @@ def equilibrium_steps(cfg, cond, zeta, x0=None):
 
 @dataclass(frozen=True)
 class SplitStates:
-    """The steady state's wheel speeds and wheel torque as polynomials in the split, per sample.
+    """A steady state's wheel speeds, wheel torque and grip margins as polynomials in zeta.
 
     On the steady-turn equilibrium a split moves the state (the yaw balance's steer and slip,
     the drive force that carries the tyres' drag), so a policy's search needs the wheel speeds
@@ -51,7 +51,8 @@ class SplitStates:
     coefficients : ndarray
         (3, N, K) or (5, N, K): omega_wl [rad/s], omega_wr [rad/s] and the wheel torque
         F_trac R_w [N m], and optionally the front and rear axles' grip margins [m/s^2]
-        (:func:`grip_margin_mps2`; each axle's is smooth in zeta, their minimum is not), each
+        (:func:`~mltd_opt.analysis.tv_policy.grip_margin_mps2`; each axle's is smooth in zeta,
+        their minimum is not), each
         sum_k c_k zeta^k per sample.
     """
 
@@ -141,8 +142,8 @@ def split_states(cfg, dtr, policy, sub, eq0, traction):
     """The traction steps' wheel speeds, wheel torque and grip margins as polynomials in zeta.
 
     The states at :data:`SPLIT_NODES` over the drivetrain's zeta bounds (one batched solve
-    of all steps and nodes; zeta = 0's are ``eq0``'s), interpolated by
-    :class:`~mltd_opt.analysis.SplitStates`. A step with no steady state at a node
+    of all steps and nodes, Newton started from zeta = 0's states ``eq0``), interpolated by
+    :class:`SplitStates`. A step with no steady state at a node
     keeps zeta = 0's state at every split (its chosen split's own state is solved after).
     None for the ``zero`` policy or a drivetrain that cannot vector.
     """
@@ -186,15 +187,16 @@ def _node_values(pts, rw):
 def at_split(cfg, dtr, policy, cond, eq0, zeta):
     """The equilibrium's state at the applied split: one state feeds everything (issue 24).
 
-    ``eq0`` holds the states of zeta = 0 (the policy chose its split on their wheel speeds and
-    drive force); the steps with zeta != 0 are solved again at their own zeta, so the split's
-    effect on the tyres (the yaw balance's steer and slip, the drive force that carries the
-    tyres' drag) is in the state whose wheel speeds and drive force feed the machines, T_dm
-    and the energy. A step goes back to zeta = 0 where its split's state is no steady state
-    while zeta = 0's is, where the split's drive force turns negative (a braking step), or,
-    under ``min_energy``, where the split's state draws more than zeta = 0's, and under
-    ``max_grip`` where its grip margin is below zeta = 0's (so neither policy is worse than
-    ``zero`` on the one model, whatever the interpolation of :func:`split_states` missed).
+    ``eq0`` holds the states of zeta = 0 (the policy chose its split on the interpolated
+    states of :func:`split_states`); the steps with zeta != 0 are solved at their own zeta,
+    so the split's effect on the tyres (the yaw balance's steer and slip, the drive force
+    that carries the tyres' drag) is in the state whose wheel speeds and drive force feed the
+    machines, T_dm and the energy. A step goes back to zeta = 0 where its split's state is
+    no steady state while zeta = 0's is, where the split's drive force turns negative (a
+    braking step), under ``min_energy`` where the split's state draws more than zeta = 0's,
+    and under ``max_grip`` where its grip margin is below zeta = 0's (so neither policy is
+    worse than ``zero`` on the one model, whatever the interpolation of :func:`split_states`
+    missed).
 
     Returns
     -------
