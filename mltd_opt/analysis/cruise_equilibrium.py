@@ -178,7 +178,7 @@ def _state(problem, v, mu, a_y, zeta):
     return (x, out) if ok else (None, None)
 
 
-def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None) -> dict:
+def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None, x0=None) -> dict:
     """Every machine's operating point at given conditions, each one equilibrium state.
 
     :func:`~mltd_opt.analysis.powertrain.condition_operating_points` on the equilibrium (a
@@ -200,6 +200,10 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
         The split per condition [-] (vehicle frame, broadcast to ``conditions.shape``).
     mu : float, optional
         Peak adhesion of the road [-]; default ``cycle.road_adhesion``.
+    x0 : array, optional
+        Starting points of the states, (``conditions.size``, nx), e.g. the ``x`` of these
+        conditions at another split (Newton then takes fewer steps); default the linear
+        bicycle's.
 
     Returns
     -------
@@ -207,8 +211,13 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
         ``op`` (DrivetrainOperatingPoint), ``tractive_force_n`` [N], ``steer_deg``,
         ``sideslip_deg`` [deg] (signed as the turn, > 0 left), ``cornering_resistance_n``
         (the tyres' slip power over v [N]), ``front_grip_n`` (the front tyres' grip left
-        beside their lateral forces [N]) and ``steady_state`` (bool), each of
-        ``conditions.shape``.
+        beside their lateral forces [N]), ``grip_margin_front_mps2`` and
+        ``grip_margin_rear_mps2`` (each axle's lateral capacity, the wheels' friction circles
+        beside their drive forces, minus its tyres' lateral force, over m [m/s^2]; -inf
+        without a steady state within the tyres), ``steady_state`` (bool) and
+        ``beyond_steer_lock`` (bool: no steady state only because the turn is tighter than
+        the steering lock allows), each of ``conditions.shape``, and ``x`` (the states'
+        variables in the left-turn frame, (``conditions.size``, nx)).
     """
     from mltd_opt.analysis.cornering.equilibrium import _BETA, _DELTA
 
@@ -225,7 +234,7 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
     g, c_r = veh.gravity_mps2, veh.rolling_resistance_coefficient
     ax_eff = ax + g * np.sin(grade) + c_r * g * (np.cos(grade) - 1.0)
     mu = case.config.cycle.road_adhesion if mu is None else float(mu)
-    st = _states(case, v, ax_eff, mu, v * v * np.abs(kappa), mirror * zeta)
+    st = _states(case, v, ax_eff, mu, v * v * np.abs(kappa), mirror * zeta, x0)
     ok = st.ok
     spin = st.outputs["spin"]
     w_l = np.where(mirror > 0, spin[:, 0], spin[:, 1])
@@ -240,6 +249,13 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
     grip, f_y = st.outputs["grip"], st.outputs["axle_lateral"]
     front = np.sqrt(np.maximum((grip[:, 0] + grip[:, 1]) ** 2 - f_y[:, 0] ** 2, 0.0))
     nan = np.where(ok, 1.0, np.nan)
+    cap, f_w = st.outputs["capacity"], st.outputs["lateral_forces"]
+    lock = st.beyond_lock  # within the tyres, beyond the steering lock: the tyres' margin holds
+    margins = [  # each axle's lateral capacity minus its tyres' lateral force, over m [m/s^2]
+        np.where(ok | lock, cap[:, i] + cap[:, i + 1] - np.abs(f_w[:, i] + f_w[:, i + 1]), -np.inf)
+        / veh.mass_kg
+        for i in (0, 2)
+    ]
 
     def back(a):
         return np.asarray(a, float).reshape(shape)
@@ -252,7 +268,11 @@ def equilibrium_condition_points(cfg, conditions: Conditions, zeta=0.0, mu=None)
         "sideslip_deg": back(mirror * np.degrees(st.x[:, _BETA]) * nan),
         "cornering_resistance_n": back(st.outputs["power"][:, 3] / v * nan),
         "front_grip_n": back(front),
+        "grip_margin_front_mps2": back(np.where(np.isnan(margins[0]), -np.inf, margins[0])),
+        "grip_margin_rear_mps2": back(np.where(np.isnan(margins[1]), -np.inf, margins[1])),
         "steady_state": back(ok).astype(bool),
+        "beyond_steer_lock": back(lock).astype(bool),
+        "x": st.x,
     }
 
 
@@ -260,7 +280,7 @@ _STATES_CACHE: dict = {}
 _STATES_CACHE_SIZE = 8
 
 
-def _states(case, v, a_x, mu, a_y, zeta):
+def _states(case, v, a_x, mu, a_y, zeta, x0=None):
     """:func:`~.cornering.equilibrium_states.equilibrium_states` of the case's equilibrium.
 
     The states of zeta = 0 do not depend on the drivetrain (every kind drives its front
@@ -271,11 +291,12 @@ def _states(case, v, a_x, mu, a_y, zeta):
     from mltd_opt.analysis.cornering.equilibrium_states import equilibrium_states
 
     key = None
-    if not np.any(zeta):
+    if not np.any(zeta) and x0 is None:
         key = (case.vehicle, case.tyre, float(mu), *(a.tobytes() for a in (v, a_x, a_y)))
         if key in _STATES_CACHE:
             return _STATES_CACHE[key]
-    st = equilibrium_states(equilibrium_problem(case, machine_limits=False), v, a_x, mu, a_y, zeta)
+    prob = equilibrium_problem(case, machine_limits=False)
+    st = equilibrium_states(prob, v, a_x, mu, a_y, zeta, x0=x0)
     if key is not None:
         if len(_STATES_CACHE) >= _STATES_CACHE_SIZE:
             _STATES_CACHE.pop(next(iter(_STATES_CACHE)))

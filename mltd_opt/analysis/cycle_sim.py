@@ -13,7 +13,10 @@ Vectorised over the cycle's steps (no Python loop per step). The model, step by 
   (the derived turn geometry), so whatever the configured road loads and drivetrain include
   (e.g. cornering resistance, mesh losses) flows in. Traction steps take the policy's split
   (:mod:`mltd_opt.analysis.tv_policy`); every machine's electrical power is T omega + loss, the
-  spinning DM's no-load loss included.
+  spinning DM's no-load loss included. On the equilibrium (``vehicle.turn_model``, the
+  default) each step is instead one steady state at its applied split
+  (:mod:`mltd_opt.analysis.cycle_equilibrium`): its wheel speeds and drive force (which
+  carries the tyres' drag) feed the machines, T_dm, the regeneration limits and the energy.
 * **Drivetrain kinds.** Every kind of :data:`mltd_opt.drivetrain.KINDS`: the machines are the
   drivetrain's own (``electric_machines``, ``operating_point``), so the twin motors are two
   machines, each at its wheel's speed and torque, within its own envelope, with its own loss
@@ -41,6 +44,7 @@ import numpy as np
 from mltd_opt import drivetrain as drivetrains
 from mltd_opt.analysis import tv_policy
 from mltd_opt.analysis.conditions import Conditions
+from mltd_opt.analysis.cycle_equilibrium import at_split, equilibrium_steps, split_states
 from mltd_opt.analysis.cycle_regen import (
     SOC_ITERATIONS,
     RegenSteps,
@@ -118,8 +122,10 @@ class CycleResult:
         steps [W h] (0 for ``zero``; < 0 where the split saves energy).
     grip_limited_share, actuator_limited_share : float
         Share of the moving steps whose (a_x, a_y) is beyond the tyres' grip at the applied
-        split (:func:`~mltd_opt.analysis.tv_policy.grip_margin_mps2` < 0; the model's drive and
-        brake force on the front axle, so braking steps are judged conservatively), and whose
+        split (:func:`~mltd_opt.analysis.tv_policy.grip_margin_mps2` < 0: on the equilibrium
+        the applied split's own state, -inf where no steady state exists within the tyres; on
+        the paper's model with the drive and brake force on the front axle, so braking steps
+        are judged conservatively), and whose
         policy was held back by the actuator's limits [-].
     beyond_grip_share : float
         Share of the moving steps beyond the grip at every split within the drivetrain's zeta
@@ -235,20 +241,6 @@ def _state(cfg, cond):
     )
 
 
-def _equilibrium(cfg, cond, zeta):
-    """Each step one state of the steady-turn equilibrium (None on the paper's model).
-
-    The states are those of zeta = 0; the policy's split then shares the wheel torque out on
-    those wheel speeds and that drive force (as on the paper's model): the split's own effect
-    on the tyres' slip (through the yaw balance) is not carried into the step's state.
-    """
-    if not resolve(cfg).on_equilibrium:
-        return None
-    from mltd_opt.analysis.cruise_equilibrium import equilibrium_condition_points
-
-    return equilibrium_condition_points(cfg, cond, zeta)
-
-
 def _machine_powers(dt, op, moving) -> dict:
     """Electrical power [W] and loss [W] of each machine; zero at standstill."""
     out = {}
@@ -305,7 +297,9 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
         (the machines' bus power at the applied split minus at zeta = 0), ``grip_margin_mps2``,
         ``grip_limited``, ``beyond_grip`` (no split in the bounds keeps the step within grip),
         ``actuator_limited``, ``m_limited`` (a traction motor beyond its envelope),
-        ``battery_limited``.
+        ``battery_limited``; on the equilibrium also ``steer_deg``, ``sideslip_deg``,
+        ``cornering_resistance_n``, ``steady_state`` and ``beyond_steer_lock`` (a turn
+        tighter than the lock allows: no steady state, though the tyres would hold it).
 
     Raises
     ------
@@ -323,31 +317,41 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
     t0, dt_s, v, ax, kappa, grade = _steps(cycle)
     moving = v >= V_STOP_MPS
     cond = Conditions.create(np.maximum(v, V_STOP_MPS), ax, kappa, grade)
-    eq = _equilibrium(cfg, cond, 0.0)  # None on the paper's model
+    eq = equilibrium_steps(cfg, cond, 0.0)  # None on the paper's model
     op0, f_trac = (eq["op"], eq["tractive_force_n"]) if eq else (
         condition_operating_points(cfg, cond, 0.0)
     )  # fmt: skip
-    wl, wr = np.asarray(op0.omega_wl, float), np.asarray(op0.omega_wr, float)
-    f_trac = np.where(moving, np.asarray(f_trac, float), 0.0)
+    wl0, wr0 = np.asarray(op0.omega_wl, float), np.asarray(op0.omega_wr, float)
+    f_trac0 = np.where(moving, np.asarray(f_trac, float), 0.0)
     rw = veh.wheel_radius_m
-    traction = moving & (f_trac >= 0.0)
-    braking = moving & (f_trac < 0.0)
+    traction = moving & (f_trac0 >= 0.0)
 
-    # traction: the policy's split (decided on the traction steps only)
+    # traction: the policy's split (decided on the traction steps only; on the equilibrium on
+    # the states the split itself makes, SplitStates)
     zeta = np.zeros(v.size)
     act_limited = np.zeros(v.size, bool)
     if traction.any():
         sub = Conditions.create(*(a[traction] for a in (cond.speed_mps, ax, kappa, grade)))
+        states = split_states(cfg, dtr, policy, sub, eq, traction) if eq else None
         split = tv_policy.choose_split(
-            policy, cfg, dtr, sub, wl[traction], wr[traction], f_trac[traction] * rw
+            policy, cfg, dtr, sub, wl0[traction], wr0[traction], f_trac0[traction] * rw, states
         )
         zeta[traction] = split.zeta
         act_limited[traction] = split.actuator_limited
+    wl, wr = wl0, wr0
+    if eq:  # the equilibrium's state at the applied split feeds everything below
+        eq, zeta, _ = at_split(cfg, dtr, policy, cond, eq, zeta)
+        wl, wr = eq["omega_wl"], eq["omega_wr"]
+        f_trac = np.where(moving, eq["tractive_force_n"], 0.0)
+        traction = moving & (f_trac >= 0.0)
+    else:
+        f_trac = f_trac0
+    braking = moving & (f_trac < 0.0)
     t_w_traction = np.where(traction, f_trac, 0.0) * rw
     op_t = dtr.operating_point(wl, wr, t_w_traction, zeta)
     p_split = np.zeros(v.size)
     if np.any(zeta != 0.0):  # the split's cost against no vectoring, same steps
-        op_zero = dtr.operating_point(wl, wr, t_w_traction, 0.0)
+        op_zero = dtr.operating_point(wl0, wr0, np.where(traction, f_trac0, 0.0) * rw, 0.0)
         diff = tv_policy.machine_input_w(dtr, op_t) - tv_policy.machine_input_w(dtr, op_zero)
         p_split = np.where(traction, diff, 0.0)
 
@@ -407,9 +411,13 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
     trace["soc"] = bat["soc"][:-1]
     trace["p_split_w"] = p_split
     margin = np.full(v.size, np.inf)
-    margin[moving] = tv_policy.grip_margin_mps2(
-        cfg, v[moving], ax[moving], trace["ay_mps2"][moving], grade[moving], zeta[moving]
-    )
+    if eq:  # the applied split's own state (tv_policy.grip_margin_mps2 on the equilibrium)
+        both = np.minimum(eq["grip_margin_front_mps2"], eq["grip_margin_rear_mps2"])
+        margin[moving] = both[moving]
+    else:
+        margin[moving] = tv_policy.grip_margin_mps2(
+            cfg, v[moving], ax[moving], trace["ay_mps2"][moving], grade[moving], zeta[moving]
+        )
     trace["grip_margin_mps2"] = margin
     trace["grip_limited"] = moving & (margin < 0.0)
     trace["beyond_grip"] = tv_policy.beyond_grip(
@@ -428,6 +436,7 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
         for k in ("steer_deg", "sideslip_deg", "cornering_resistance_n"):
             trace[k] = np.where(moving, eq[k], 0.0)
         trace["steady_state"] = ~moving | eq["steady_state"]
+        trace["beyond_steer_lock"] = moving & eq["beyond_steer_lock"]
     return _result(cfg, cycle, policy, dtr, trace, bat["converged"])
 
 
@@ -493,7 +502,9 @@ def _result(cfg, cycle, policy, dtr, trace, soc_converged: bool) -> CycleResult:
         "traction motor beyond its envelope": trace["m_limited"],
         "battery beyond its power": trace["battery_limited"],
         "tyres beyond their grip": trace["grip_limited"],
-        "no steady state of the equilibrium": ~trace.get("steady_state", np.True_),
+        "turn tighter than the steering lock allows": trace.get("beyond_steer_lock", np.False_),
+        "no steady state of the equilibrium": ~trace.get("steady_state", np.True_)
+        & ~trace.get("beyond_steer_lock", np.False_),
     }
     reasons = [
         f"{name} at {int((f & driven).sum())} of {dt_s.size} steps"

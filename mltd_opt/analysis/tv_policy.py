@@ -13,6 +13,11 @@ vectoring ratio zeta = (T_wr - T_wl)/(T_wr + T_wl) within what the drivetrain ca
     sample, within the actuator's limits. zeta = 0 is always a candidate, so it is never worse
     than ``zero`` (a vectoring actuator that only costs energy is left idle).
 
+On the steady-turn equilibrium (``vehicle.turn_model``, the default) a split moves the step's
+state, so the cycle passes the policies the states the split makes
+(:class:`~mltd_opt.analysis.cycle_equilibrium.SplitStates`), and the grip margin and
+:func:`beyond_grip` are the equilibrium's own (one check, the model of the energy).
+
 The actuator's limits: zeta within the drivetrain's ``zeta_bounds`` and every machine that
 carries the split (:func:`split_machine_names`: the vectoring actuator, e.g. the MLTD's DM; for
 twin motors both motors, since zeta moves torque from one to the other) inside its
@@ -185,9 +190,15 @@ def _grade_force_n(veh, v, ax, grade):
 def grip_margin_mps2(cfg, speed_mps, ax_mps2, ay_mps2, grade_rad, zeta) -> np.ndarray:
     """Remaining lateral grip: the smaller axle's lateral capacity minus its lateral force [m/s^2].
 
-    From :func:`mltd_opt.vehicle.cornering_state` (the steady-state model the cornering NLP
-    constrains) with the config's tyre model and road adhesion (``cfg.cycle.road_adhesion``):
-    ``min(front limit - |F_yf|, rear limit - |F_yr|) / m``. A right turn (a_y < 0) is the
+    On the paper's model from :func:`mltd_opt.vehicle.cornering_state` (the steady-state model
+    the cornering NLP constrains) with the config's tyre model and road adhesion
+    (``cfg.cycle.road_adhesion``): ``min(front limit - |F_yf|, rear limit - |F_yr|) / m``. On
+    the equilibrium (``vehicle.turn_model``) the same difference of the sample's own steady
+    state at its split (the state whose forces feed the energy,
+    :func:`~mltd_opt.analysis.cruise_equilibrium.equilibrium_condition_points`): each axle's
+    friction-circle capacity minus its tyres' lateral force; it is 0 at the equilibrium's
+    limit turn a_y*(zeta) (the saturated axle), and ``-inf`` where the sample has no steady
+    state within the tyres (beyond a_y*(zeta)). A right turn (a_y < 0) is the
     mirror of the left turn (zeta negated). The grade enters through the tractive force: the
     model is evaluated at the a_x that gives the same tractive force on the level. Where a
     front wheel's drive force exceeds its grip the margin is ``-inf``. Negative: the sample's
@@ -211,6 +222,8 @@ def grip_margin_mps2(cfg, speed_mps, ax_mps2, ay_mps2, grade_rad, zeta) -> np.nd
     v, ax, ay, grade, z = np.broadcast_arrays(
         *(np.asarray(a, float) for a in (speed_mps, ax_mps2, ay_mps2, grade_rad, zeta))
     )
+    if resolve(cfg).on_equilibrium:
+        return _equilibrium_margin(cfg, v, ax, ay, grade, z)
     ax_level = ax + _grade_force_n(veh, v, ax, grade) / veh.mass_kg
     side = np.where(ay < 0, -1.0, 1.0)
     with np.errstate(invalid="ignore"):
@@ -229,6 +242,18 @@ def grip_margin_mps2(cfg, speed_mps, ax_mps2, ay_mps2, grade_rad, zeta) -> np.nd
     return np.where(np.isnan(margin), -np.inf, margin)
 
 
+def _equilibrium_margin(cfg, v, ax, ay, grade, zeta):
+    """:func:`grip_margin_mps2` on the equilibrium: the smaller axle's margin of each state."""
+    from mltd_opt.analysis.conditions import Conditions
+    from mltd_opt.analysis.cruise_equilibrium import equilibrium_condition_points
+
+    shape = v.shape
+    flat = [np.asarray(a, float).ravel() for a in (v, ax, ay, grade, zeta)]
+    cond = Conditions.create(flat[0], flat[1], flat[2] / flat[0] ** 2, flat[3])
+    pts = equilibrium_condition_points(cfg, cond, flat[4])
+    return np.minimum(pts["grip_margin_front_mps2"], pts["grip_margin_rear_mps2"]).reshape(shape)
+
+
 @dataclass(frozen=True)
 class PolicySplit:
     """The splits a policy chose.
@@ -245,13 +270,17 @@ class PolicySplit:
     actuator_limited: np.ndarray
 
 
-def _objective(policy, cfg, dt, samples, zeta):
+def _objective(policy, cfg, dt, samples, zeta, states=None):
     """Cost to minimise at splits ``zeta`` (broadcast with the samples) and admissibility."""
     wl, wr, t_w, v, ax, ay, grade = samples
+    if states is not None:  # the state moves with the split
+        wl, wr, t_w = states.at(zeta)
     op = dt.operating_point(wl, wr, t_w, zeta)
     admissible = _actuator_ok(dt, op)
     if policy == "min_energy":
         cost = machine_input_w(dt, op)
+    elif states is not None:
+        cost = -states.margin(zeta)
     else:
         cost = -grip_margin_mps2(cfg, v, ax, ay, grade, zeta)
     cost = np.broadcast_to(cost, np.broadcast_shapes(np.shape(cost), np.shape(zeta))).copy()
@@ -284,11 +313,11 @@ def _golden_minimise(f, lo, hi):
     return best, np.minimum(f1, f2)
 
 
-def _golden_polish(policy, cfg, dt, samples, lo, hi):
+def _golden_polish(policy, cfg, dt, samples, lo, hi, states=None):
     """Golden-section polish of a policy's cost on [lo, hi] per sample; inadmissible = inf."""
 
     def f(z):
-        c, ok = _objective(policy, cfg, dt, samples, z)
+        c, ok = _objective(policy, cfg, dt, samples, z, states)
         return np.where(ok, c, np.inf)
 
     return _golden_minimise(f, lo, hi)
@@ -349,6 +378,12 @@ def beyond_grip(cfg, dt, speed_mps, ax_mps2, ay_mps2, grade_rad, candidates, sol
         or where the straight-driving screen finds no turn at all.
     ``"search"``
         :func:`best_grip_margin_mps2` < 0 (the batched 1-D search of the ``max_grip`` policy).
+    ``"equilibrium"`` (default on the equilibrium, ``vehicle.turn_model``)
+        The equilibrium's own limit turn: |a_y| > a_y*(v, a_x) of
+        :meth:`~mltd_opt.analysis.cornering.equilibrium.EquilibriumProblem.solve` over the zeta
+        bounds without machine rows (Ipopt, one solve per candidate), at the level-equivalent
+        a_x and ``cycle.road_adhesion``; the search where a sample is outside its range or
+        the solve fails, beyond where the straight-driving screen finds no turn.
 
     Samples outside the cornering model's range (v < 0.5 m/s, |a_x| > 10 m/s^2) and turns
     tighter than the wheelbase (v^2/|a_y| < L, where the NLP's turn-radius row, a geometric
@@ -364,7 +399,7 @@ def beyond_grip(cfg, dt, speed_mps, ax_mps2, ay_mps2, grade_rad, candidates, sol
         Per sample (1-D): v [m/s], a_x and signed a_y [m/s^2], grade [rad].
     candidates : ndarray of bool
         The samples to examine.
-    solver : {"fast", "search"}, optional
+    solver : {"fast", "search", "equilibrium"}, optional
         Method (default as above).
 
     Returns
@@ -382,11 +417,16 @@ def beyond_grip(cfg, dt, speed_mps, ax_mps2, ay_mps2, grade_rad, candidates, sol
     if idx.size == 0:
         return out
     v, ax, ay, grade = (np.asarray(a, float)[idx] for a in (speed_mps, ax_mps2, ay_mps2, grade_rad))
+    if resolve(cfg).on_equilibrium and solver is None:
+        solver = "equilibrium"
+    if solver == "equilibrium":
+        out[idx] = _beyond_on_equilibrium(cfg, dt, v, ax, ay, grade)
+        return out
     problem = cornering.problem_for(cfg, machine_limits=False)
     if solver is None:
         solver = "fast" if fast.covers(problem) else "search"
     if solver not in ("fast", "search"):
-        raise ValueError(f"solver must be 'fast' or 'search', got {solver!r}")
+        raise ValueError(f"solver must be 'fast', 'search' or 'equilibrium', got {solver!r}")
     ax_level = ax + _grade_force_n(cfg.vehicle, v, ax, grade) / cfg.vehicle.mass_kg
     in_range = (v >= 0.5) & (v <= 100.0) & (np.abs(ax_level) <= 10.0)
     # a turn tighter than the wheelbase: the NLP's radius row, not the tyres, bounds a_y*
@@ -417,8 +457,35 @@ def beyond_grip(cfg, dt, speed_mps, ax_mps2, ay_mps2, grade_rad, candidates, sol
     return out
 
 
+def _beyond_on_equilibrium(cfg, dt, v, ax, ay, grade):
+    """``beyond_grip``'s ``"equilibrium"`` method on the candidates (1-D arrays)."""
+    from mltd_opt.analysis.cornering.equilibrium import equilibrium_problem
+    from mltd_opt.status import Status
+
+    prob = equilibrium_problem(cfg, machine_limits=False)
+    ax_level = ax + _grade_force_n(cfg.vehicle, v, ax, grade) / cfg.vehicle.mass_kg
+    mu = cfg.cycle.road_adhesion
+    beyond = np.zeros(v.size, bool)
+    search = np.zeros(v.size, bool)
+    for i in range(v.size):
+        try:
+            r = prob.solve(v[i], ax_level[i], mu, turn="right" if ay[i] < 0 else "left")
+        except ValueError:  # outside the cornering model's range
+            search[i] = True
+            continue
+        if r.ok:
+            beyond[i] = abs(ay[i]) > r.ay_max_mps2
+        else:
+            beyond[i] = str(r.status) == str(Status.INFEASIBLE)
+            search[i] = not beyond[i]
+    if search.any():
+        _, m = best_grip_margin_mps2(cfg, dt, v[search], ax[search], ay[search], grade[search])
+        beyond[search] = m < 0.0
+    return beyond
+
+
 def choose_split(
-    policy: str, cfg, dt, conditions, omega_wl, omega_wr, wheel_torque_nm
+    policy: str, cfg, dt, conditions, omega_wl, omega_wr, wheel_torque_nm, states=None
 ) -> PolicySplit:
     """The split of a policy at every sample (batched over the samples).
 
@@ -436,6 +503,11 @@ def choose_split(
         Front wheel speeds per sample [rad/s].
     wheel_torque_nm : ndarray
         Total delivered wheel torque F_trac R_w per sample [N m].
+    states : SplitStates, optional
+        The wheel speeds, wheel torque and grip margin as functions of the split (the
+        equilibrium's, :class:`~mltd_opt.analysis.cycle_equilibrium.SplitStates`); by default
+        they stay ``omega_wl``, ``omega_wr`` and ``wheel_torque_nm`` at every split and the
+        margin is :func:`grip_margin_mps2`.
 
     Returns
     -------
@@ -453,14 +525,14 @@ def choose_split(
         col(a) for a in (omega_wl, omega_wr, wheel_torque_nm, c.speed_mps, c.ax_mps2, c.ay_mps2)
     ) + (col(c.grade_rad),)
     grid = np.unique(np.concatenate([np.linspace(lo, hi, GRID_POINTS), [0.0]]))
-    cost, ok = _objective(policy, cfg, dt, samples, grid[None, :])
+    cost, ok = _objective(policy, cfg, dt, samples, grid[None, :], states)
     k, best_cost = _grid_best(cost, ok)
     zeta = grid[k]
     # polish in the bracket of the neighbouring grid points
     a = grid[np.maximum(k - 1, 0)]
     b = grid[np.minimum(k + 1, grid.size - 1)]
     flat = tuple(s[:, 0] for s in samples)
-    z_pol, c_pol = _golden_polish(policy, cfg, dt, flat, a, b)
+    z_pol, c_pol = _golden_polish(policy, cfg, dt, flat, a, b, states)
     better = c_pol < best_cost
     zeta = np.where(better, z_pol, zeta)
     best_cost = np.where(better, c_pol, best_cost)
@@ -469,7 +541,7 @@ def choose_split(
     if np.array_equal(free, grid):
         free_best = np.min(cost, axis=1)
     else:
-        free_cost, _ = _objective(policy, cfg, dt, samples, free[None, :])
+        free_cost, _ = _objective(policy, cfg, dt, samples, free[None, :], states)
         free_best = np.min(free_cost, axis=1)
     tol = _ENERGY_TOL_W if policy == "min_energy" else _GRIP_TOL_MPS2
     limited = np.isfinite(free_best) & (free_best < best_cost - tol)
