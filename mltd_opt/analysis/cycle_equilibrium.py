@@ -28,7 +28,19 @@ __all__ = ["SPLIT_NODES", "SplitStates", "equilibrium_steps", "split_states", "a
 
 def equilibrium_steps(cfg, cond, zeta, x0=None):
     """Each step one state of the steady-turn equilibrium at its split (None on the paper's
-    model): :func:`~mltd_opt.analysis.cruise_equilibrium.equilibrium_condition_points`."""
+    model): :func:`~mltd_opt.analysis.cruise_equilibrium.equilibrium_condition_points`.
+
+    Parameters
+    ----------
+    cfg : Config
+        The case's config.
+    cond : Conditions
+        The steps' conditions (speed, a_x, curvature, grade).
+    zeta : ndarray
+        Each step's split [-].
+    x0 : ndarray, optional
+        Newton's starting states (one row per step).
+    """
     if not resolve(cfg).on_equilibrium:
         return None
     from mltd_opt.analysis.cruise_equilibrium import equilibrium_condition_points
@@ -146,6 +158,21 @@ def split_states(cfg, dtr, policy, sub, eq0, traction):
     :class:`SplitStates`. A step with no steady state at a node
     keeps zeta = 0's state at every split (its chosen split's own state is solved after).
     None for the ``zero`` policy or a drivetrain that cannot vector.
+
+    Parameters
+    ----------
+    cfg : Config
+        The case's config.
+    dtr : Drivetrain
+        Its drivetrain (the zeta bounds).
+    policy : str
+        The torque-vectoring policy.
+    sub : Conditions
+        The traction steps' conditions.
+    eq0 : dict
+        The states of zeta = 0 of every step (:func:`equilibrium_steps`).
+    traction : ndarray
+        Mask of the traction steps among them.
     """
     lo, hi = (float(b) for b in dtr.zeta_bounds)
     if policy == "zero" or lo == hi:
@@ -185,7 +212,7 @@ def _node_values(pts, rw):
 
 
 def at_split(cfg, dtr, policy, cond, eq0, zeta):
-    """The equilibrium's state at the applied split: one state feeds everything (issue 24).
+    """The equilibrium's state at the applied split: one state feeds everything.
 
     ``eq0`` holds the states of zeta = 0 (the policy chose its split on the interpolated
     states of :func:`split_states`); the steps with zeta != 0 are solved at their own zeta,
@@ -197,6 +224,21 @@ def at_split(cfg, dtr, policy, cond, eq0, zeta):
     and under ``max_grip`` where its grip margin is below zeta = 0's (so neither policy is
     worse than ``zero`` on the one model, whatever the interpolation of :func:`split_states`
     missed).
+
+    Parameters
+    ----------
+    cfg : Config
+        The case's config.
+    dtr : Drivetrain
+        Its drivetrain.
+    policy : str
+        The torque-vectoring policy.
+    cond : Conditions
+        The steps' conditions.
+    eq0 : dict
+        The states of zeta = 0 (:func:`equilibrium_steps`).
+    zeta : ndarray
+        The policy's split per step [-].
 
     Returns
     -------

@@ -19,7 +19,7 @@
   SOC_k+1 = SOC_k - I_k dt_k / Q_t. The recursion is solved as a vectorised fixed point
   (:func:`battery_fixed_point`: cumulative sum of the currents at the previous iterate's SOC;
   the charge limit is re-applied each time), which converges to the sequential solution in a
-  few iterations.
+  few iterations; where the SOC crosses 0 along the cycle (:func:`pack_empty_at`).
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ __all__ = [
     "regen_envelope_limit_nm",
     "RegenSteps",
     "battery_fixed_point",
+    "pack_empty_at",
 ]
 
 SOC_ITERATIONS = 60
@@ -279,3 +280,32 @@ def battery_fixed_point(pack, dt_s, p_bus_fixed, regen: RegenSteps, soc0: float)
         "soc": soc,
         "converged": converged,
     }
+
+
+def pack_empty_at(trace: dict, soc_end: float) -> tuple[int, float, float] | None:
+    """Where the SOC first falls below 0 along a trace (None if it never does).
+
+    Parameters
+    ----------
+    trace : dict
+        :func:`~mltd_opt.analysis.cycle_sim.simulate`'s trace (``soc`` at each step's start,
+        ``dt_s``, ``t_start_s``, ``speed_mps``).
+    soc_end : float
+        SOC at the end of the last step [-].
+
+    Returns
+    -------
+    (int, float, float) or None
+        The step in which the pack empties, and the distance [km] and time [s] from the start
+        where SOC = 0 (linear in the step: the step's current is constant).
+    """
+    soc = np.append(np.asarray(trace["soc"], float), soc_end)
+    below = np.flatnonzero(soc < 0.0)
+    if below.size == 0:
+        return None
+    k = max(int(below[0]) - 1, 0)  # the step from soc[k] >= 0 to soc[k + 1] < 0
+    drop = soc[k] - soc[k + 1]
+    f = float(np.clip(soc[k] / drop, 0.0, 1.0)) if drop > 0 else 0.0
+    dt_s, v = trace["dt_s"], trace["speed_mps"]
+    dist_m = float(np.sum(v[:k] * dt_s[:k])) + float(v[k] * f * dt_s[k])
+    return k, dist_m / 1e3, float(trace["t_start_s"][k] + f * dt_s[k])

@@ -50,6 +50,7 @@ from mltd_opt.analysis.cycle_regen import (
     RegenSteps,
     battery_fixed_point,
     charge_power_limit_w,
+    pack_empty_at,
     regen_envelope_limit_nm,
     regen_operating_point,
 )
@@ -453,35 +454,6 @@ def _actuator_use(dtr, trace):
     for k in actuators:
         active |= np.abs(trace[f"t_{k}_nm"]) > _ACTIVE_FRACTION * rated
     return energy, active
-
-
-def pack_empty_at(trace: dict, soc_end: float) -> tuple[int, float, float] | None:
-    """Where the SOC first falls below 0 along a trace (None if it never does).
-
-    Parameters
-    ----------
-    trace : dict
-        :func:`simulate`'s trace (``soc`` at each step's start, ``dt_s``, ``t_start_s``,
-        ``speed_mps``).
-    soc_end : float
-        SOC at the end of the last step [-].
-
-    Returns
-    -------
-    (int, float, float) or None
-        The step in which the pack empties, and the distance [km] and time [s] from the start
-        where SOC = 0 (linear in the step: the step's current is constant).
-    """
-    soc = np.append(np.asarray(trace["soc"], float), soc_end)
-    below = np.flatnonzero(soc < 0.0)
-    if below.size == 0:
-        return None
-    k = max(int(below[0]) - 1, 0)  # the step from soc[k] >= 0 to soc[k + 1] < 0
-    drop = soc[k] - soc[k + 1]
-    f = float(np.clip(soc[k] / drop, 0.0, 1.0)) if drop > 0 else 0.0
-    dt_s, v = trace["dt_s"], trace["speed_mps"]
-    dist_m = float(np.sum(v[:k] * dt_s[:k])) + float(v[k] * f * dt_s[k])
-    return k, dist_m / 1e3, float(trace["t_start_s"][k] + f * dt_s[k])
 
 
 def _result(cfg, cycle, policy, dtr, trace, soc_converged: bool) -> CycleResult:
