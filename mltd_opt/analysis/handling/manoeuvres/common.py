@@ -24,6 +24,7 @@ __all__ = [
     "amplitude_rad",
     "result",
     "run_doc",
+    "manoeuvre",
 ]
 
 #: A target's excess over its actuator limit that counts as the limit binding [N m].
@@ -393,5 +394,33 @@ def run_doc(summary: str, *, steer: str, speed="Entry speed [km/h].", mu="", ret
     def decorate(fn):
         fn.__doc__ = text
         return fn
+
+    return decorate
+
+
+def manoeuvre(summary: str, *, steer: str, speed="Entry speed [km/h].", mu="", returns=""):
+    """A decorator making a manoeuvre's ``run(cfg, speed_kmh, steer_deg, mu, **kw)`` from its
+    body ``body(s, speed_kmh, steer_deg)``, ``s`` the run's :func:`setup` (one per run), with
+    :func:`run_doc`'s docstring.
+
+    Parameters
+    ----------
+    summary, steer, speed, mu, returns : str
+        As :func:`run_doc`'s.
+
+    Returns
+    -------
+    callable
+    """
+    doc = run_doc(summary, steer=steer, speed=speed, mu=mu, returns=returns)
+
+    def decorate(body):
+        def run(
+            cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float = 1.0, **kw
+        ):
+            return body(setup(cfg, speed_kmh, mu, **kw), speed_kmh, steer_deg)
+
+        run.__module__, run.__name__, run.__qualname__ = body.__module__, "run", "run"
+        return doc(run)
 
     return decorate

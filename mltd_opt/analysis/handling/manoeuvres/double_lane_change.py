@@ -86,14 +86,13 @@ def _highest(speeds, ok):
     return best
 
 
-@common.run_doc(
+@common.manoeuvre(
     "The highest clean entry speed of the ISO 3888-2 double lane change.",
     speed="Not used for the search (the grid is ``SPEEDS_KMH``); reported as given.",
     steer="Not used.",
     returns="``max_entry_speed_kmh`` (None if even the lowest grid speed hits a cone).",
 )
-def run(cfg, speed_kmh: float = 80.0, steer_deg=None, mu: float = 1.0, **kw):
-    s = common.setup(cfg, speed_kmh, mu, **kw)
+def run(s, speed_kmh, steer_deg):
     traces, ok = _batch(s, SPEEDS_KMH)
     speeds = list(SPEEDS_KMH)
     best = _highest(SPEEDS_KMH, ok)

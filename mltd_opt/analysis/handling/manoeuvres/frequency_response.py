@@ -34,13 +34,12 @@ def _gain_phase(tr, f: float):
     return abs(h), math.degrees(math.atan2(h.imag, h.real))
 
 
-@common.run_doc(
+@common.manoeuvre(
     "Gain and phase of the yaw rate at 1 Hz and the -3 dB bandwidth.",
     speed="Speed [km/h].",
     steer="Road-wheel amplitude [deg]; default the linear bicycle's for 2 m/s^2.",
 )
-def run(cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float = 1.0, **kw):
-    s = common.setup(cfg, speed_kmh, mu, **kw)
+def run(s, speed_kmh, steer_deg):
     amp = common.amplitude_rad(s, steer_deg, DEFAULT_AY_MPS2)
     t = s.times(SETTLE_S + DURATION_S)
     on = t >= SETTLE_S

@@ -102,13 +102,12 @@ def simulate(s, rate_deg_s: float = RATE_DEG_S, duration_s: float = DURATION_S):
     return s.sim.run(s.x0(), common.inputs(signal(t, rate_deg_s), s.speed_mps, 1.0, s.mu))
 
 
-@common.run_doc(
+@common.manoeuvre(
     "Simulate the ramp steer and its ISO 4138 metrics.",
     speed="Speed [km/h].",
     steer="The ramp's final road-wheel steer [deg] (default RATE_DEG_S x DURATION_S = 7.5 deg).",
 )
-def run(cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float = 1.0, **kw):
-    s = common.setup(cfg, speed_kmh, mu, **kw)
+def run(s, speed_kmh, steer_deg):
     rate = RATE_DEG_S if steer_deg is None else steer_deg / DURATION_S
     tr = simulate(s, rate)
     return common.result(

@@ -95,14 +95,13 @@ def metrics_of(tr, onset_s: float = SETTLE_S) -> dict:
     }
 
 
-@common.run_doc(
+@common.manoeuvre(
     "The sine-with-dwell series (or one amplitude) and the rule's pass or fail.",
     speed="Entry speed [km/h] (the rule: 80).",
     steer="One road-wheel amplitude [deg] instead of the scaled series.",
     mu="(the rule: a high-mu surface)",
 )
-def run(cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float = 1.0, **kw):
-    s = common.setup(cfg, speed_kmh, mu, **kw)
+def run(s, speed_kmh, steer_deg):
     traces, extra = [], {}
     if steer_deg is None:
         ramp = ramp_steer.simulate(s, duration_s=12.0)

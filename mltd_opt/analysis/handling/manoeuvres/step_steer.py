@@ -73,13 +73,12 @@ def metrics_of(tr) -> dict:
     return out
 
 
-@common.run_doc(
+@common.manoeuvre(
     "Simulate the step steer and its ISO 7401 metrics.",
     steer="Road-wheel amplitude [deg] (negative: a right step); default the linear bicycle's\n"
     "        steer for 4 m/s^2.",
 )
-def run(cfg, speed_kmh: float = 80.0, steer_deg: float | None = None, mu: float = 1.0, **kw):
-    s = common.setup(cfg, speed_kmh, mu, **kw)
+def run(s, speed_kmh, steer_deg):
     amp = common.amplitude_rad(s, steer_deg, DEFAULT_AY_MPS2)
     t = s.times(SETTLE_S + RAMP_S + HOLD_S)
     tr = s.sim.run(s.x0(), common.inputs(signal(t, amp), s.speed_mps, 1.0, s.mu))
