@@ -199,8 +199,8 @@ def test_a_car_that_cannot_hold_speed_is_infeasible_with_the_cases_message(base)
 
 def test_machine_envelopes_are_the_machines_own(base):
     """The per-point envelopes are those of the machines each point's config builds: the
-    DM's scale factors (over symbols, evaluated at every point at once) and M's ratings
-    (built per distinct rating), to 1e-12."""
+    DM's scale factors and M's ratings (each over symbols, evaluated at every point at
+    once), to 1e-12."""
     from mltd_opt.doe.pointwise import machine_envelopes
 
     dt = resolve(base).drivetrain

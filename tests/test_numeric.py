@@ -131,8 +131,13 @@ def test_machine_arguments_named_with_their_range():
         machines.leaf_traction_motor(max_torque_nm=-1.0)
     with pytest.raises(SchemaError, match=r"^inverter_efficiency = 1\.2 .*\(0, 1\]$"):
         machines.base_prius_motor(inverter_efficiency=1.2)
-    with pytest.raises(SchemaError, match=r"max_torque_nm must be a number in \(0, inf\), not"):
-        machines.leaf_traction_motor(max_torque_nm=ca.SX.sym("t"))
+    with pytest.raises(SchemaError, match=r"inverter_efficiency must be a number in \(0, 1\], not"):
+        machines.leaf_traction_motor(inverter_efficiency=ca.SX.sym("e"))
+    # M's ratings may be symbols (the DOE's envelope over them): the numbers' envelope
+    t = ca.SX.sym("t")
+    sym = machines.leaf_traction_motor(max_torque_nm=t).max_torque_nm(100.0)
+    num = machines.leaf_traction_motor(max_torque_nm=250.0).max_torque_nm(100.0)
+    assert float(ca.Function("f", [t], [sym])(250.0)) == pytest.approx(num, rel=1e-15)
     # numeric CasADi DM and one-element arrays count as numbers
     dm = machines.prius_distributing_motor(ca.DM(0.8), np.array([0.25]))
     assert dm.peak_torque_nm == pytest.approx(0.8 * 305.0)

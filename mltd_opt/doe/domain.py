@@ -16,17 +16,55 @@ import numpy as np
 from mltd_opt.case import Domain
 from mltd_opt.units import KMH_TO_MPS
 
-__all__ = ["domain_reasons"]
+__all__ = ["domain_reasons", "pack_power_limits_w"]
 
 _HOLD_CHECKS_MPS = (1.0, 45 / 3.6)  # driving_performance's: the bracket, the 45 km/h grade
 
 
-def domain_reasons(case, vehicle, drivetrain, gear_train, v, m, point_config=None) -> np.ndarray:
+def pack_power_limits_w(pack, values: dict, soc: float):
+    """The pack's discharge power limit with its fields ``values`` per point [W].
+
+    :meth:`~mltd_opt.battery.BatteryPack.max_discharge_power_w`, ``V_oc^2 / (4 (R_dis +
+    R_mg))``, with ``V_oc = n_s V_cell(SOC)`` and ``R_dis = (n_s / n_p) R_cell(SOC)`` from the
+    pack's own cell tables; the cell capacity does not enter it.
+
+    Parameters
+    ----------
+    pack : BatteryPack
+        The group's pack (its cell tables, and the fields not in ``values``).
+    values : dict of str to ndarray
+        Pack field (``n_series``, ``n_parallel``, ``r_mg_ohm``, ``cell_capacity_ah``) -> (n,)
+        values; empty: the pack's own limit.
+    soc : float
+        State of charge [-].
+
+    Returns
+    -------
+    float or ndarray
+        P_b,max [W] (a float where ``values`` is empty).
+    """
+    from mltd_opt.analysis.performance import battery_limit_w
+    from mltd_opt.numeric import interp_linear
+
+    if not values:
+        return battery_limit_w(pack, soc)
+    n_s = np.asarray(values.get("n_series", pack.n_series), float)
+    n_p = np.asarray(values.get("n_parallel", pack.n_parallel), float)
+    r_mg = np.asarray(values.get("r_mg_ohm", pack.r_mg_ohm), float)
+    v_oc = n_s * interp_linear(soc, pack.soc_table, pack.voc_cell_table_v)
+    r_dis = (n_s / n_p) * interp_linear(soc, pack.soc_table, pack.r_dis_cell_table_ohm)
+    return np.asarray(v_oc * v_oc / (4.0 * (r_dis + r_mg)), float)
+
+
+def domain_reasons(
+    case, vehicle, drivetrain, gear_train, v, m, point_config=None, battery=None
+) -> np.ndarray:
     """Per point the reason it is outside the domain of its own config ('' inside).
 
     Each point's domain is ``resolve(point's config at its mass).domain``: the speed range
     and the car's top speed on a level road from the one longitudinal model (M's and the
-    DM's envelopes and top speeds through the gear, the battery's power at SOC 0.2, the
+    DM's envelopes and top speeds through the gear, the battery's power at SOC 0.2 (its
+    fields per point too: :func:`pack_power_limits_w`), the
     front axle's traction at mu 1.1, the road load), here for every point at once. A point
     whose car cannot hold 1 m/s or 45 km/h on a level road has no top speed (the case
     refuses its config): ``invalid config: `` and the case's message.
@@ -43,6 +81,8 @@ def domain_reasons(case, vehicle, drivetrain, gear_train, v, m, point_config=Non
         Its gear train (with per-point numbers), None without a DM.
     v, m : ndarray
         Speeds [m/s] and masses [kg], one per point.
+    battery : dict of str to ndarray, optional
+        The pack's fields that vary per point (:func:`pack_power_limits_w`).
     point_config : callable, optional
         ``i -> Config`` of point i, to word the message of a car that cannot hold speed.
 
@@ -51,14 +91,14 @@ def domain_reasons(case, vehicle, drivetrain, gear_train, v, m, point_config=Non
     ndarray of str
         The reason per point ('' inside the domain).
     """
-    from mltd_opt.analysis.performance import LOW_SOC, LongitudinalDrive, battery_limit_w
+    from mltd_opt.analysis.performance import LOW_SOC, LongitudinalDrive
     from mltd_opt.analysis.powertrain import _TOP_SPEED_LIMITS
 
     out = np.full(v.size, "", dtype=object)
     if v.size == 0:
         return out
     veh = dataclasses.replace(vehicle, mass_kg=m)
-    p_b = battery_limit_w(case.battery, LOW_SOC)
+    p_b = pack_power_limits_w(case.battery, battery or {}, LOW_SOC)
     drive = LongitudinalDrive.of_drivetrain(veh, drivetrain, gear_train, p_b, mu=1.1)
     with np.errstate(all="ignore"):
         top_kmh, limit = drive.top_speed_per_point()

@@ -32,6 +32,8 @@ from mltd_opt.machines import MachineEnvelope
 from mltd_opt.schema import SchemaError
 
 __all__ = [
+    "PACK_FIELDS",
+    "battery_fields",
     "machine_envelopes",
     "pointwise_fields",
     "points_drivetrain",
@@ -84,6 +86,36 @@ def pointwise_fields(cfg, dt, names, docs) -> dict[str, str]:
     return out
 
 
+#: ``[battery]`` fields -> the pack's (:attr:`mltd_opt.case.Case.battery`'s arguments).
+PACK_FIELDS = {
+    "battery.cells_in_series": "n_series",
+    "battery.cells_in_parallel": "n_parallel",
+    "battery.cell_capacity_ah": "cell_capacity_ah",
+    "battery.motor_resistance_ohm": "r_mg_ohm",
+}
+
+
+def battery_fields(names) -> dict[str, str]:
+    """The varied ``[battery]`` fields, all per point: DOE column -> the pack's field.
+
+    The DOE reads the pack only in its domain, through the discharge power limit at SOC 0.2,
+    a closed form of the fields (:func:`~mltd_opt.doe.domain.pack_power_limits_w`; the cell
+    capacity does not enter it), so none changes a group's model. The cell counts are
+    integers: rounded, as a group's are.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Varied config fields (``section.field``).
+
+    Returns
+    -------
+    dict
+        ``{"battery.motor_resistance_ohm": "r_mg_ohm", ...}``.
+    """
+    return {c: PACK_FIELDS[c] for c in names if c in PACK_FIELDS}
+
+
 @lru_cache(maxsize=32)
 def _envelope_function(dt, names: tuple):
     """A CasADi function of the leaves ``names`` giving every machine's envelope, or None
@@ -120,8 +152,9 @@ def machine_envelopes(dt, values: dict) -> dict[str, MachineEnvelope]:
     """Each machine's envelope at every point, its drivetrain leaves ``values`` per point.
 
     The machine's own model builds it: once over symbols where it takes them (a DM's scale
-    factors), evaluated at every point at once; else once per distinct value of the leaves
-    (the traction motor's ratings, which its model checks as numbers).
+    factors, M's ratings), evaluated at every point at once; else once per distinct value of
+    the leaves (a machine's inverter efficiency, which its model checks as a number: it is
+    M's or the DM's loss only, not their envelope, so it changes no a_y*, domain or T_dm).
 
     Parameters
     ----------

@@ -5,13 +5,14 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from dataclasses import dataclass
 
 import numpy as np
 
 from mltd_opt.doe.spec import INPUTS, MASS, DOESpec
 
-__all__ = ["Design", "make_design", "config_hash"]
+__all__ = ["Design", "make_design", "config_hash", "point_hashes"]
 
 
 def _hash_json(obj) -> str:
@@ -37,6 +38,53 @@ def config_hash(cfg_doc: dict, *, drop_mass: bool = False) -> str:
     if drop_mass:
         d["vehicle"] = {k: v for k, v in d["vehicle"].items() if k != "mass_kg"}
     return _hash_json(d)
+
+
+def point_hashes(cfg_doc: dict, vals: dict) -> list[str] | str:
+    """:func:`~mltd_opt.doe.sampling.config_hash` (without the mass) of each point's config:
+    the group's document with the point's fields set (the hash of that config).
+
+    The document is serialised once with a marker per varied field; each point's text puts
+    the values' ``repr`` (what :func:`json.dumps` writes for a float) in their place, so the
+    hashes are :func:`~mltd_opt.doe.sampling.config_hash`'s without a dump per point.
+
+    Parameters
+    ----------
+    cfg_doc : dict
+        The group's config document (:func:`mltd_opt.config.config_to_dict`).
+    vals : dict of str to ndarray
+        ``section.field`` -> (n,) values of the points (an integer field as an integer
+        array: the config writes it as an int).
+
+    Returns
+    -------
+    list of str or str
+        One hash per point (16 hex digits), or the document's own where ``vals`` is empty.
+    """
+    if not vals:
+        return config_hash(cfg_doc, drop_mass=True)
+    d = {k: v for k, v in cfg_doc.items() if k not in ("name", "source")}
+    names = list(vals)
+    d["vehicle"] = {k: v for k, v in d["vehicle"].items() if k != "mass_kg"}
+    for j, f in enumerate(names):
+        sec, fld = f.split(".", 1)
+        d[sec] = {**d[sec], fld: f"@@mltd-opt-point-{j}@@"}
+    pieces = re.split(r'"@@mltd-opt-point-(\d+)@@"', json.dumps(d, sort_keys=True))
+    texts, slots = pieces[0::2], [names[int(j)] for j in pieces[1::2]]
+    # the text up to the first value hashed once (copied per point); per point the values'
+    # reprs and the texts between them, column by column
+    head = hashlib.sha256(texts[0].encode())
+    # an integer field's values as ints (as the config writes them), the rest as floats
+    cols = {f: np.asarray(vals[f]) for f in names}
+    cols = {f: c if c.dtype.kind in "iu" else c.astype(float) for f, c in cols.items()}
+    reprs = [list(map(repr, cols[f].tolist())) for f in slots]
+    tails = [[r + text for r in col] for col, text in zip(reprs, texts[1:], strict=True)]
+    out = []
+    for parts in zip(*tails, strict=True):
+        h = head.copy()
+        h.update("".join(parts).encode())
+        out.append(h.hexdigest()[:16])
+    return out
 
 
 @dataclass

@@ -1,7 +1,7 @@
 """Solving one chunk of DOE points: the function every executor (dask worker or this process) runs.
 
 Points are grouped only by what changes the model's form: the config fields outside
-``[vehicle]`` that are not the drivetrain's numbers (the tyre's, the battery's, tooth counts,
+``[vehicle]`` that are not the drivetrain's numbers or the battery's (the tyre's, tooth counts,
 ...). Within a group the numeric vehicle fields vary per point: each point's values are
 checked against the schema's ranges (one reason naming the field where not), and the fast
 solver takes them as inputs of its one compiled kernel
@@ -10,9 +10,11 @@ height runs at the speed of one over the mass. The drivetrain's numbers (gear ra
 efficiencies, machine ratings: :func:`~mltd_opt.doe.pointwise.pointwise_fields`) vary per
 point too: the max-a_y problem has no machine limits, so they enter only the domain and T_dm,
 both computed for all the group's points at once over one drivetrain whose numbers are arrays
-(:func:`~mltd_opt.doe.pointwise.points_drivetrain`). Points the fast solver cannot certify,
-and every point where it does not apply (another tyre model, ``solver="ipopt"``, no C
-compiler), are solved by Ipopt per vehicle: points with the same vehicle share one
+(:func:`~mltd_opt.doe.pointwise.points_drivetrain`); so do the battery's, which enter only
+the domain (the pack's power limit, :func:`~mltd_opt.doe.pointwise.battery_fields`). Points
+the fast solver cannot certify, and every point where it does not apply (another tyre
+model, ``solver="ipopt"``, no C compiler), are solved by Ipopt per vehicle: points with the
+same vehicle share one
 :class:`~mltd_opt.analysis.cornering.CorneringProblem`, built once per worker thread and
 cached; the mass is an NLP parameter, so it varies freely inside a batch. Points whose
 straight-ahead state already has no equilibrium (drive force above the front axle's grip, or
@@ -31,9 +33,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import hashlib
-import json
-import re
 import threading
 import time
 from collections import OrderedDict
@@ -48,8 +47,13 @@ from mltd_opt.analysis.cornering.sweep import _fast_status
 from mltd_opt.case import resolve
 from mltd_opt.config import ConfigError, config_to_dict, field_docs, load_config_dict
 from mltd_opt.doe.domain import domain_reasons
-from mltd_opt.doe.pointwise import points_drivetrain, points_gear_train, pointwise_fields
-from mltd_opt.doe.sampling import config_hash
+from mltd_opt.doe.pointwise import (
+    battery_fields,
+    points_drivetrain,
+    points_gear_train,
+    pointwise_fields,
+)
+from mltd_opt.doe.sampling import point_hashes
 from mltd_opt.doe.spec import INPUTS, MASS
 from mltd_opt.drivetrain import mltd as mgt
 from mltd_opt.status import STATUSES, Status
@@ -330,38 +334,6 @@ def _ay_at_zeta0(prob, vehicle, names, v, ax, mu, m, batch_size, solver) -> np.n
     return ay0
 
 
-def _point_hashes(cfg_doc: dict, vals: dict) -> list[str] | str:
-    """:func:`~mltd_opt.doe.sampling.config_hash` (without the mass) of each point's config:
-    the group's document with the point's fields set (``vals``: ``section.field`` -> array;
-    the hash of that config).
-
-    The document is serialised once with a marker per varied field; each point's text puts
-    the values' ``repr`` (what :func:`json.dumps` writes for a float) in their place, so the
-    hashes are :func:`~mltd_opt.doe.sampling.config_hash`'s without a dump per point.
-    """
-    if not vals:
-        return config_hash(cfg_doc, drop_mass=True)
-    d = {k: v for k, v in cfg_doc.items() if k not in ("name", "source")}
-    names = list(vals)
-    d["vehicle"] = {k: v for k, v in d["vehicle"].items() if k != "mass_kg"}
-    for j, f in enumerate(names):
-        sec, fld = f.split(".", 1)
-        d[sec] = {**d[sec], fld: f"@@mltd-opt-point-{j}@@"}
-    pieces = re.split(r'"@@mltd-opt-point-(\d+)@@"', json.dumps(d, sort_keys=True))
-    texts, slots = pieces[0::2], [names[int(j)] for j in pieces[1::2]]
-    # the text up to the first value hashed once (copied per point); per point the values'
-    # reprs and the texts between them, column by column
-    head = hashlib.sha256(texts[0].encode())
-    reprs = [list(map(repr, np.asarray(vals[f], float).tolist())) for f in slots]
-    tails = [[r + text for r in col] for col, text in zip(reprs, texts[1:], strict=True)]
-    out = []
-    for parts in zip(*tails, strict=True):
-        h = head.copy()
-        h.update("".join(parts).encode())
-        out.append(h.hexdigest()[:16])
-    return out
-
-
 def _equilibrium(cfg):
     """The equilibrium problem of a config without machine limits (per thread, LRU): a CasADi
     solver is not shared between the threads that solve chunks."""
@@ -457,8 +429,11 @@ def solve_points(
     dt_vars = {} if base_case.on_equilibrium else pointwise_fields(
         base_case.config, base_case.drivetrain, rest, docs
     )  # fmt: skip
-    other_vars = [c for c in rest if c not in dt_vars]
-    point_vars = [*veh_vars, *dt_vars]
+    bat_vars = battery_fields(rest)  # the pack's: only the domain reads them
+    other_vars = [c for c in rest if c not in dt_vars and c not in bat_vars]
+    point_vars = [*veh_vars, *dt_vars, *bat_vars]
+    ints = {c for c in point_vars if docs[c].get("integer")}  # rounded, as a group's
+    columns = {**columns, **{c: np.round(np.asarray(columns[c], float)) for c in ints}}
     # points grouped by what changes the model's form (the fields outside the vehicle's
     # and the drivetrain's numbers); each group's vehicles and drivetrains vary per point
     groups: dict[tuple, list[int]] = {}
@@ -491,6 +466,7 @@ def solve_points(
         )
         vals = {c.split(".", 1)[1]: np.asarray(columns[c], float)[idx] for c in veh_vars}
         dvals = {leaf: np.asarray(columns[c], float)[idx] for c, leaf in dt_vars.items()}
+        bvals = {f: np.asarray(columns[c], float)[idx] for c, f in bat_vars.items()}
         vehicle = dataclasses.replace(cfg.vehicle, **vals)  # one value per point
         dt_points = points_drivetrain(case.drivetrain, dvals)
         gt_points = points_gear_train(case.config, case.drivetrain, dt_points)
@@ -499,11 +475,12 @@ def solve_points(
             d = copy.deepcopy(doc)
             for c in point_vars:
                 sec, fld = c.split(".", 1)
-                d[sec][fld] = float(columns[c][idx[j]])
+                val = float(columns[c][idx[j]])
+                d[sec][fld] = int(val) if c in ints else val
             return load_config_dict(d, source="doe point")
 
         why = domain_reasons(
-            case, vehicle, dt_points, gt_points, v_all[idx], m_all[idx], point_config
+            case, vehicle, dt_points, gt_points, v_all[idx], m_all[idx], point_config, bvals
         )
         outside = why != ""
         out["status"][idx[outside]] = Status.INFEASIBLE.value
@@ -516,8 +493,9 @@ def solve_points(
         dvals = {f: a[keep] for f, a in dvals.items()}
         vehicle = dataclasses.replace(cfg.vehicle, **vals)  # one value per point
         v, ax, mu, m = v_all[idx], ax_all[idx], mu_all[idx], m_all[idx]
-        out["config_hash"][idx] = _point_hashes(
-            cfg_doc, {c: np.asarray(columns[c], float)[idx] for c in point_vars}
+        out["config_hash"][idx] = point_hashes(
+            cfg_doc,
+            {c: np.asarray(columns[c], int if c in ints else float)[idx] for c in point_vars},
         )
         if case.on_equilibrium:  # Ipopt on each point's own vehicle
             rows = np.column_stack([vals[f] for f in vals]) if vals else np.zeros((idx.size, 0))

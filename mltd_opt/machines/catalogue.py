@@ -80,7 +80,7 @@ from collections.abc import Callable
 import numpy as np
 
 import mltd_opt.numeric as mnp
-from mltd_opt.machines._checks import check_scalar
+from mltd_opt.machines._checks import check_scalar, is_symbolic
 from mltd_opt.machines.data_files import (
     leaf_inverter_table_15x15,
     leaf_motorcad_map,
@@ -249,10 +249,12 @@ def leaf_traction_motor(
 
 
 def _leaf_machine(name, envelope, loss_model, eta_inv, inverter_loss_model, describe):
-    """An unscaled M from its envelope ``(T_peak [N m], P [W], n_max [rpm])`` (checked here)."""
-    t_pk = check_scalar(envelope[0], "max_torque_nm")
-    p = check_scalar(envelope[1], "rated_power_w")
-    n_max = check_scalar(envelope[2], "max_speed_rpm")
+    """An unscaled M from its envelope ``(T_peak [N m], P [W], n_max [rpm])`` (checked here;
+    CasADi symbols pass: the DOE's envelope over M's ratings, described without numbers)."""
+    t_pk = check_scalar(envelope[0], "max_torque_nm", allow_symbolic=True)
+    p = check_scalar(envelope[1], "rated_power_w", allow_symbolic=True)
+    n_max = check_scalar(envelope[2], "max_speed_rpm", allow_symbolic=True)
+    symbolic = any(is_symbolic(x) for x in (t_pk, p, n_max))
     return ElectricMachine(
         name=name,
         base_peak_torque_nm=t_pk,
@@ -261,7 +263,9 @@ def _leaf_machine(name, envelope, loss_model, eta_inv, inverter_loss_model, desc
         loss_model=loss_model,
         inverter_efficiency=eta_inv,
         inverter_loss_model=inverter_loss_model,
-        description=describe(t_pk, p, n_max),
+        description=f"{name}, envelope over CasADi symbols"
+        if symbolic
+        else describe(t_pk, p, n_max),
     )
 
 

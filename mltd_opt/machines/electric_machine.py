@@ -87,12 +87,14 @@ class ElectricMachine:
     ----------
     name : str
         Label used in plots and reports.
-    base_peak_torque_nm : float
+    base_peak_torque_nm : float, SX or MX
         Peak torque of the unscaled machine [N m] (constant-torque region).
-    base_rated_power_w : float
+    base_rated_power_w : float, SX or MX
         Rated (peak) power of the unscaled machine [W] (constant-power region).
-    base_max_speed_radps : float
-        Top speed of the unscaled machine [rad/s].
+    base_max_speed_radps : float, SX or MX
+        Top speed of the unscaled machine [rad/s]. The three may be CasADi symbols (the
+        DOE's envelope over M's ratings, :mod:`mltd_opt.doe.pointwise`); numbers are checked
+        > 0.
     torque_scale, speed_scale : float, SX or MX
         ADVISOR scale factors ``kT``, ``kw`` > 0 [-].
     loss_model : LossModel
@@ -127,7 +129,8 @@ class ElectricMachine:
         if not isinstance(self.loss_model, LossModel):
             raise ValueError("loss_model must be a LossModel")
         for attr in ("base_peak_torque_nm", "base_rated_power_w", "base_max_speed_radps"):
-            object.__setattr__(self, attr, check_scalar(getattr(self, attr), attr))
+            value = check_scalar(getattr(self, attr), attr, allow_symbolic=True)
+            object.__setattr__(self, attr, value)
         object.__setattr__(
             self,
             "inverter_efficiency",
