@@ -216,13 +216,22 @@ def bench_cache_after_many_points(quick: bool) -> list[dict]:
     ]
 
 
+# field -> (bounds, the measured cost before it varied per point: commit, ms CPU a point)
+_DRIVETRAIN_FIELDS = {
+    "gear_train.motor_ratio": ([5.0, 12.0], "main 0720c4f: one group per r_m value, 9.0"),
+    "traction_motor.rated_power_kw": ([40.0, 160.0], "main 5d9de5f: M built per value, 0.55"),
+    "battery.motor_resistance_ohm": ([0.0, 0.5], "main 5d9de5f: one group per value, 9.9"),
+}
+
+
 def bench_drivetrain_doe(quick: bool) -> list[dict]:
-    """A 16,384-point Sobol' DOE over r_m, mu and speed, in this process (serial)."""
+    """A 16,384-point Sobol' DOE over mu, speed and one of r_m, M's rated power or the
+    battery's R_mg, in this process (serial)."""
     from mltd_opt import doe
 
     n = 2_048 if quick else 16_384
 
-    def spec(points, seed=26):
+    def spec(name, points, seed=26):
         return doe.load_spec(
             {
                 "name": "drivetrain field",
@@ -234,31 +243,34 @@ def bench_drivetrain_doe(quick: bool) -> list[dict]:
                 "variables": {
                     "speed_kmh": {"bounds": [30.0, 200.0]},
                     "mu": {"bounds": [0.4, 1.2]},
-                    "gear_train.motor_ratio": {"bounds": [5.0, 12.0]},
+                    name: {"bounds": _DRIVETRAIN_FIELDS[name][0]},
                 },
             }
         )
 
-    with tempfile.TemporaryDirectory() as tmp:
-        doe.run_doe(spec(64, seed=1), Path(tmp) / "warm", scheduler="serial", progress=False)
-        c0 = time.process_time()
-        run = doe.run_doe(spec(n), Path(tmp) / "run", scheduler="serial", progress=False)
-        cpu = time.process_time() - c0
-        reasons = doe.load_results(Path(tmp) / "run").column("reason").to_pylist()
-    above = sum("above the car's top speed" in r for r in reasons)
-    c = run.status_counts
-    return [
-        row(
-            f"Sobol' DOE, r_m + mu + v, {n:,} points, in-process",
-            1e3 * cpu / n,
-            "ms/point CPU",
-            f"{run.seconds:.1f} s wall, {cpu:.1f} s CPU; {c['ok']} ok, {c['limited']} limited, "
-            f"{c['infeasible']} infeasible ({above} above their own top speed), "
-            f"{c['failed']} failed; one group per chunk (before, main 0720c4f: one group per "
-            f"r_m value, 9.0 ms CPU a point on 2,048 points at load 4.4); "
-            f"load {os.getloadavg()[0]:.1f}",
+    rows = []
+    for name, (_, before) in _DRIVETRAIN_FIELDS.items():
+        with tempfile.TemporaryDirectory() as tmp:
+            doe.run_doe(spec(name, 64, seed=1), Path(tmp) / "warm", scheduler="serial",
+                        progress=False)  # fmt: skip
+            c0 = time.process_time()
+            run = doe.run_doe(spec(name, n), Path(tmp) / "run", scheduler="serial", progress=False)
+            cpu = time.process_time() - c0
+            reasons = doe.load_results(Path(tmp) / "run").column("reason").to_pylist()
+        above = sum("above the car's top speed" in r for r in reasons)
+        c = run.status_counts
+        rows.append(
+            row(
+                f"Sobol' DOE, {name} + mu + v, {n:,} points, in-process",
+                1e3 * cpu / n,
+                "ms/point CPU",
+                f"{run.seconds:.1f} s wall, {cpu:.1f} s CPU; {c['ok']} ok, {c['limited']} "
+                f"limited, {c['infeasible']} infeasible ({above} above their own top speed), "
+                f"{c['failed']} failed; one group per chunk (before, {before} ms CPU a point "
+                f"on 2,048 points); load {os.getloadavg()[0]:.1f}",
+            )
         )
-    ]
+    return rows
 
 
 BENCHMARKS = [
