@@ -193,3 +193,33 @@ def test_m_envelope_over_its_ratings_is_ms_own(base):
             own = resolve(cfg).drivetrain.electric_machines["m"]
             for q in ("peak_torque_nm", "rated_power_w", "max_speed_radps"):
                 assert getattr(env, q)[i] == pytest.approx(float(getattr(own, q)), rel=1e-12)
+
+
+def test_battery_fields_per_point_on_the_equilibrium_turn_model():
+    """On the equilibrium turn model (Ipopt on a problem holding the drivetrain) the battery's
+    fields are per point too (only the domain reads them): each point's status, reason and
+    a_y* are ``corner``'s on its own config, the 0.9 ohm R_mg point refused above the top
+    speed its battery sets."""
+    cfg0 = load_config(paper_case_path())
+    assert cfg0.vehicle.turn_model == "equilibrium"
+    r_mg = np.array([0.002, 0.002, 0.9])
+    cols = {
+        "speed_kmh": np.array([60.0, 150.0, 150.0]),
+        "mu": np.full(3, 1.0),
+        "ax_mps2": np.zeros(3),
+        "vehicle.mass_kg": np.full(3, 1600.0),
+        R_MG: r_mg,
+    }
+    out = solve.solve_points(cols, config_to_dict(cfg0), 64, ())
+    for i in range(3):
+        cfg = cfg0.replace(battery__motor_resistance_ohm=float(r_mg[i]))
+        v = cols["speed_kmh"][i] * KMH_TO_MPS
+        ref = cornering.max_lateral_acceleration(
+            cfg, v, 0.0, 1.0, mass_kg=1600.0, machine_limits=False
+        )
+        assert out["status"][i] == str(ref.status)
+        if out["status"][i] == "infeasible":
+            assert f"{out['reason'][i]} (not solved)" == ref.reason
+        else:
+            assert out["ay_max_mps2"][i] == pytest.approx(ref.ay_max_mps2, rel=1e-8)
+    assert out["status"][2] == "infeasible" and "(battery force (road load))" in out["reason"][2]
