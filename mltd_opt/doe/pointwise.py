@@ -32,6 +32,7 @@ from mltd_opt.machines import MachineEnvelope
 from mltd_opt.schema import SchemaError
 
 __all__ = [
+    "unread_tyre_fields",
     "PACK_FIELDS",
     "battery_fields",
     "machine_envelopes",
@@ -233,3 +234,38 @@ def points_gear_train(cfg, dt, points):
     if cfg.gear_train is None or field is None:
         return cfg.gear_train
     return getattr(points, field)
+
+
+def unread_tyre_fields(cfg, names) -> list[str]:
+    """The varied ``[tyre]`` numbers the config's tyre model does not read.
+
+    A field is unread where the model built with it changed equals the config's own
+    (:func:`mltd_opt.tyre.from_config`: equal models compare equal): the friction circle and the
+    Magic Formula do not read ``c`` or ``fz0_n`` (the load-sensitive model's). Such a field
+    changes no answer; its points share a group, and only their configs' hashes carry it.
+
+    Parameters
+    ----------
+    cfg : Config
+        The DOE's base config.
+    names : iterable of str
+        Varied config fields (``section.field``).
+
+    Returns
+    -------
+    list of str
+        The unread ``tyre.*`` fields among ``names``.
+    """
+    from mltd_opt.tyre import from_config
+
+    base = from_config(cfg.tyre)
+    out = []
+    for c in names:
+        sec, _, fld = c.partition(".")
+        value = getattr(cfg.tyre, fld, None) if sec == "tyre" else None
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            continue
+        moved = dataclasses.replace(cfg.tyre, **{fld: value + 0.5 * (abs(value) + 1.0)})
+        if from_config(moved) == base:
+            out.append(c)
+    return out

@@ -11,7 +11,9 @@ efficiencies, machine ratings: :func:`~mltd_opt.doe.pointwise.pointwise_fields`)
 point too: the max-a_y problem has no machine limits, so they enter only the domain and T_dm,
 both computed for all the group's points at once over one drivetrain whose numbers are arrays
 (:func:`~mltd_opt.doe.pointwise.points_drivetrain`); so do the battery's, which enter only
-the domain (the pack's power limit, :func:`~mltd_opt.doe.pointwise.battery_fields`). Points
+the domain (the pack's power limit, :func:`~mltd_opt.doe.pointwise.battery_fields`), and
+the tyre's numbers its model does not read (:func:`~mltd_opt.doe.pointwise.unread_tyre_fields`:
+the load-sensitive model's ``c`` under the friction circle), which only the hashes carry. Points
 the fast solver cannot certify, and every point where it does not apply (another tyre
 model, ``solver="ipopt"``, no C compiler), are solved by Ipopt per vehicle: points with the
 same vehicle share one
@@ -52,6 +54,7 @@ from mltd_opt.doe.pointwise import (
     points_drivetrain,
     points_gear_train,
     pointwise_fields,
+    unread_tyre_fields,
 )
 from mltd_opt.doe.sampling import point_hashes
 from mltd_opt.doe.spec import INPUTS, MASS
@@ -430,8 +433,9 @@ def solve_points(
         base_case.config, base_case.drivetrain, rest, docs
     )  # fmt: skip
     bat_vars = battery_fields(rest)  # the pack's: only the domain reads them
-    other_vars = [c for c in rest if c not in dt_vars and c not in bat_vars]
-    point_vars = [*veh_vars, *dt_vars, *bat_vars]
+    unread = unread_tyre_fields(base_case.config, rest)  # no answer reads them: hashes only
+    other_vars = [c for c in rest if c not in dt_vars and c not in bat_vars and c not in unread]
+    point_vars = [*veh_vars, *dt_vars, *bat_vars, *unread]
     ints = {c for c in point_vars if docs[c].get("integer")}  # rounded, as a group's
     columns = {**columns, **{c: np.round(np.asarray(columns[c], float)) for c in ints}}
     # points grouped by what changes the model's form (the fields outside the vehicle's
