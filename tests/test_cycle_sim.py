@@ -306,16 +306,20 @@ def test_cli_bad_input_exits_2(tmp_path, content, args, needle):
     assert len(lines) == 1 and needle in lines[0]
 
 
-def test_report_section_runs(cfg, tmp_path):
-    """The report section simulates its drives, writes its three figures, quotes FASTSim."""
+@pytest.mark.parametrize("quick", [True, False])
+def test_report_section_runs(cfg, tmp_path, quick):
+    """The report section simulates its drives (every policy; the quick run the long drive
+    with the zero split only), writes its three figures, quotes FASTSim."""
     from mltd_opt.paper.cycle_section import DRIVES, FASTSIM_REFERENCE, section_cycles
 
     # mechanics test (figures, counts); the model is not under test: the paper's, cheaper
-    sec = section_cycles(cfg.replace(vehicle__turn_model="paper"), tmp_path, True)
+    sec = section_cycles(cfg.replace(vehicle__turn_model="paper"), tmp_path, quick)
     assert len(sec.figures) == 3 and all((tmp_path / f).is_file() for f in sec.figures)
     covered = list(KINDS)  # every kind, twin motors included
     assert sec.stats["kinds"] == covered
-    assert sec.stats["simulations"] == len(DRIVES) * len(covered) * len(tv_policy.POLICIES)
+    per_drive = len(covered) * len(tv_policy.POLICIES)
+    want = (len(DRIVES) - 1) * per_drive + len(covered) if quick else len(DRIVES) * per_drive
+    assert sec.stats["simulations"] == want
     assert FASTSIM_REFERENCE["version"] in sec.text and set(FASTSIM_REFERENCE["wh_per_km"]) == set(
         DRIVES
     )

@@ -191,19 +191,40 @@ def _model_lines(cfg: Config, rows: list[dict]) -> list[str]:
     return lines
 
 
+#: The drive whose vectoring policies the quick run leaves out (234 km: on the equilibrium
+#: each policy solves every step at several splits, about 6 s a policy and kind).
+LONG_DRIVE = "nds-30"
+
+
 @report_section(
-    quick="Nothing (the section is the same; it takes a few seconds).",
+    quick="The long drive (:data:`LONG_DRIVE`) with the zero split only, not every policy.",
     out="Directory for the three PNGs.",
 )
 def section_cycles(cfg: Config, out: Path, quick: bool) -> Section:
     """Energy over drive cycles with turns: every policy and drivetrain kind, FASTSim check."""
     out = Path(out)
-    rows = cycle_sim.energy_table(cfg, DRIVES)
+    if quick:
+        short = [d for d in DRIVES if d != LONG_DRIVE]
+        rows = cycle_sim.energy_table(cfg, short)
+        rows += cycle_sim.energy_table(cfg, [LONG_DRIVE], ("zero",))
+    else:
+        rows = cycle_sim.energy_table(cfg, DRIVES)
     text = [
         f"Turn model: {resolve(cfg).turn_model} (`vehicle.turn_model`; on the equilibrium "
         "each step is one steady state of the planar balance, its drive force carrying the "
         "tyres' drag and its wheel speeds the sideslip, by batched Newton on the balance "
-        "rows; the policy's split shares the torque out on the zero-split state).",
+        "rows; a policy chooses its split on the states solved at five splits over the "
+        "drivetrain's bounds, and the chosen split's own state feeds the machines, T_dm and "
+        "the energy).",
+        *(
+            [
+                "",
+                f"Quick run: {LONG_DRIVE} with the zero split only (`make reproduce` runs "
+                "every policy on it).",
+            ]
+            if quick
+            else []
+        ),  # fmt: skip
         "",
         "Quasi-static simulation along each drive (mltd_opt/analysis/cycle_sim.py): a_x from "
         "the speed trace, a_y = v^2 kappa from the measured curvature, grade from the smoothed "
@@ -217,7 +238,8 @@ def section_cycles(cfg: Config, out: Path, quick: bool) -> Section:
         "min_energy = the split that minimises the machines' input at each step (never above "
         "zero). Grip-limited: share of moving steps whose (a_x, a_y) is beyond the tyres' grip "
         "at the applied split; beyond grip: share beyond the grip at every split in the "
-        "drivetrain's bounds (|a_y| > a_y*(v, a_x) of the fast cornering solver); "
+        "drivetrain's bounds (|a_y| > a_y*(v, a_x): the equilibrium's own limit turn on "
+        "the equilibrium, the fast cornering solver's on the paper's model); "
         "actuator-limited: share where the actuator's envelope held the policy back. Actuator "
         "energy: the DM's own for the MLTD; for brake_tv, clutch_tvd and twin_motor (no "
         "vectoring machine of their own) the split's cost, the machines' energy at the applied "
