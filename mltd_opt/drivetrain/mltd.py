@@ -559,10 +559,8 @@ class MLTDDrivetrain(Drivetrain):
 
         Parameters
         ----------
-        omega_wl, omega_wr : float or array or casadi.SX or casadi.MX
-            Wheel speeds [rad/s].
-        t_wl, t_wr : float or array or casadi.SX or casadi.MX
-            Delivered wheel torques [N m].
+        omega_wl, omega_wr, t_wl, t_wr : float or array or casadi.SX or casadi.MX
+            Wheel speeds [rad/s] and the delivered wheel torques [N m].
         zeta : float or array or casadi.SX or casadi.MX, optional
             Their torque vectoring ratio, recorded only [-]; by default (T_wr - T_wl)/(T_wr +
             T_wl), undefined at zero total torque.
