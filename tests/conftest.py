@@ -61,6 +61,35 @@ def paper_doc() -> dict:
     return tomllib.loads(params.paper_case_path().read_text())
 
 
+def solve_points_counting_groups(columns: dict, cfg, outputs=()):
+    """``mltd_opt.doe.solve.solve_points`` of a config, with the size of each group it made.
+
+    The domain check runs once per group (its fifth argument holds the group's speeds), so
+    the sizes are read from its calls.
+
+    Returns
+    -------
+    tuple
+        (the outputs, the list of group sizes).
+    """
+    from mltd_opt.config import config_to_dict
+    from mltd_opt.doe import solve
+
+    groups = []
+    orig = solve.domain_reasons
+
+    def counted(*args, **kw):
+        groups.append(len(args[4]))
+        return orig(*args, **kw)
+
+    solve.domain_reasons = counted
+    try:
+        out = solve.solve_points(columns, config_to_dict(cfg), 64, tuple(outputs))
+    finally:
+        solve.domain_reasons = orig
+    return out, groups
+
+
 #: Ipopt's options where a test compares another method with it to 1e-8: with the package's
 #: defaults Ipopt stops ~1e-8 inside (or outside) a binding row, ~1e-7 in a_y*; the iteration
 #: cap is the package's (an infeasible point's restoration beyond it gave no other verdict).

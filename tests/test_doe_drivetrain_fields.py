@@ -19,6 +19,7 @@ from mltd_opt.doe.pointwise import points_drivetrain, points_gear_train
 from mltd_opt.drivetrain import mltd as mgt
 from mltd_opt.units import KMH_TO_MPS, RPM_TO_RADPS
 from mltd_opt.vehicle import road_loads, turn_geometry
+from tests.conftest import solve_points_counting_groups
 
 needs_cc = pytest.mark.skipif(fast_kernel.c_compiler() is None, reason="no C compiler")
 
@@ -56,18 +57,7 @@ def _point_config(base, cols, i):
 def run(base):
     """A 40-point DOE over r_m, M's power, mass, mu and speed, counting the groups."""
     cols = _columns(40)
-    groups = []
-    orig = solve.domain_reasons
-
-    def counted(*args, **kw):
-        groups.append(len(args[4]))
-        return orig(*args, **kw)
-
-    solve.domain_reasons = counted
-    try:
-        out = solve.solve_points(cols, config_to_dict(base), 64, ("omega_m_rpm",))
-    finally:
-        solve.domain_reasons = orig
+    out, groups = solve_points_counting_groups(cols, base, ("omega_m_rpm",))
     return cols, out, groups
 
 

@@ -20,6 +20,7 @@ from mltd_opt.doe.pointwise import machine_envelopes
 from mltd_opt.drivetrain import mltd as mgt
 from mltd_opt.units import KMH_TO_MPS
 from mltd_opt.vehicle import road_loads
+from tests.conftest import solve_points_counting_groups
 
 needs_cc = pytest.mark.skipif(fast_kernel.c_compiler() is None, reason="no C compiler")
 
@@ -65,18 +66,7 @@ def run(base):
     """A 24-point DOE over M's power and torque, R_mg, n_p, mass, mu and speed, counting
     the groups (the calls of the domain check, one per group)."""
     cols = _columns(24)
-    groups = []
-    orig = solve.domain_reasons
-
-    def counted(*args, **kw):
-        groups.append(len(args[4]))
-        return orig(*args, **kw)
-
-    solve.domain_reasons = counted
-    try:
-        out = solve.solve_points(cols, config_to_dict(base), 64, ())
-    finally:
-        solve.domain_reasons = orig
+    out, groups = solve_points_counting_groups(cols, base, ())
     return cols, out, groups
 
 

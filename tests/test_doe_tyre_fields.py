@@ -14,6 +14,7 @@ import pytest
 from mltd_opt.config import config_to_dict, load_config, paper_case_path
 from mltd_opt.doe import config_hash, solve
 from mltd_opt.doe.pointwise import unread_tyre_fields
+from tests.conftest import solve_points_counting_groups
 
 C, FZ0 = "tyre.c", "tyre.fz0_n"
 
@@ -48,18 +49,7 @@ def run(base):
         C: rng.uniform(-0.3, 0.0, n),
         FZ0: rng.uniform(3000.0, 5000.0, n),
     }
-    groups = []
-    orig = solve.domain_reasons
-
-    def counted(*args, **kw):
-        groups.append(len(args[4]))
-        return orig(*args, **kw)
-
-    solve.domain_reasons = counted
-    try:
-        out = solve.solve_points(cols, config_to_dict(base), 64, ())
-    finally:
-        solve.domain_reasons = orig
+    out, groups = solve_points_counting_groups(cols, base, ())
     return cols, out, groups
 
 
