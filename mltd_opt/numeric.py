@@ -276,3 +276,33 @@ def as_array(x):
     if isinstance(x, (ca.SX, ca.MX)):
         return x
     return np.asarray(x, dtype=float)
+
+
+#: ``f.map(n)`` per (function, n), built once: building a map costs tens of ms, and batched
+#: Newton or a DOE maps the same function at the same size again and again (the value holds f,
+#: so an id is never reused while its entry lives).
+_MAPPED: dict = {}
+
+
+def mapped(f, n: int):
+    """``f.map(n)`` of a CasADi function, cached per function and size.
+
+    Parameters
+    ----------
+    f : casadi.Function
+        The function of one point.
+    n : int
+        Number of points.
+
+    Returns
+    -------
+    casadi.Function
+        ``f`` evaluated over n columns.
+    """
+    key = (id(f), n)
+    hit = _MAPPED.get(key)
+    if hit is None or hit[0] is not f:
+        if len(_MAPPED) > 64:
+            _MAPPED.clear()
+        hit = _MAPPED[key] = (f, f.map(n))
+    return hit[1]

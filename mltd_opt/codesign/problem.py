@@ -14,6 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
+import mltd_opt.numeric as mnp
 from mltd_opt.analysis.energy import battery_pack
 from mltd_opt.analysis.performance import LongitudinalDrive, battery_limit_w
 from mltd_opt.analysis.powertrain import TURNS, traction_motor
@@ -373,7 +374,7 @@ class CodesignProblem:
         """
         xs = np.atleast_2d(np.asarray(designs, float))
         _, pvec = self._parameter_vector({})
-        fmap = self._nlp.objective_and_constraints.map(xs.shape[0])
+        fmap = mnp.mapped(self._nlp.objective_and_constraints, xs.shape[0])
         f, g = fmap(xs.T, np.repeat(pvec[:, None], xs.shape[0], axis=1))
         return np.array(f.full()).ravel(), np.array(g.full()).T
 

@@ -23,6 +23,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+import mltd_opt.numeric as mnp
 from mltd_opt.analysis.cornering.fast_drivetrain import (
     MACHINE_INPUTS,
     _replaced,
@@ -178,7 +179,7 @@ def machine_envelopes(dt, values: dict) -> dict[str, MachineEnvelope]:
         rows = np.repeat(np.array(own)[:, None], n, axis=1)
     elif fn is not None:
         x = np.array([np.asarray(values[k], float) for k in names]).reshape(len(names), n)
-        rows = np.asarray(fn.map(n)(x))
+        rows = np.asarray(mnp.mapped(fn, n)(x))
     else:
         table = np.column_stack([np.asarray(values[k], float) for k in names])
         uniq, inverse = np.unique(table, axis=0, return_inverse=True)

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+import mltd_opt.numeric as mnp
 from mltd_opt.analysis.cornering.equilibrium import _DELTA
 
 __all__ = ["EquilibriumStates", "equilibrium_states", "NEWTON_TOL"]
@@ -161,7 +162,7 @@ def equilibrium_states(
         fallback += 1
         _, xi, _ = problem.solve_state(v[i], ax[i], mu_[i], ay[i], z[i], mass_kg=m[i])
         x[i] = xi
-    outs = _mapped(problem.outputs, n)(x.T, p.T) if n else []
+    outs = mnp.mapped(problem.outputs, n)(x.T, p.T) if n else []
     names = problem._out_names
     outputs = {k: np.array(o).T for k, o in zip(names, outs, strict=True)}
     if not n:
@@ -182,28 +183,12 @@ def equilibrium_states(
                              beyond_lock=beyond_lock)  # fmt: skip
 
 
-#: f.map(n) per (function, n), built once: building a map costs about 45 ms, and Newton maps
-#: the same residual and Jacobian at the same batch size every iteration (the key holds f).
-_MAPPED: dict = {}
-
-
-def _mapped(f, n: int):
-    """``f.map(n)``, cached (see :data:`_MAPPED`)."""
-    key = (id(f), n)
-    hit = _MAPPED.get(key)
-    if hit is None or hit[0] is not f:
-        if len(_MAPPED) > 64:
-            _MAPPED.clear()
-        hit = _MAPPED[key] = (f, f.map(n))
-    return hit[1]
-
-
 def _evaluate(f, x, p, nu):
     """Residuals (N, nu), with the Jacobians (N, nu, nu) if ``f`` gives them, of f mapped."""
     n = x.shape[0]
     if n == 0:
         return np.zeros((0, nu)) if f.n_out() == 1 else (np.zeros((0, nu)), np.zeros((0, nu, nu)))
-    out = _mapped(f, n)(x.T, p.T)
+    out = mnp.mapped(f, n)(x.T, p.T)
     if f.n_out() == 1:
         return np.array(out).T
     g, j = out
