@@ -137,6 +137,22 @@ class Conditions:
         rows = np.vstack([ay, np.zeros_like(ay), -ay])
         return cls.create(np.asarray(speed_mps, float)[None, :], 0.0, ay_mps2=rows)
 
+    def take(self, index) -> Conditions:
+        """The conditions at ``index`` (numpy indexing of each array: a mask or indices, which
+        may repeat), the stored a_y kept exactly.
+
+        Parameters
+        ----------
+        index : ndarray or slice
+            Boolean mask or integer indices.
+
+        Returns
+        -------
+        Conditions
+        """
+        arrays = (self.speed_mps, self.ax_mps2, self.ay_mps2, self.grade_rad)
+        return Conditions(*(np.asarray(a)[index] for a in arrays))
+
     @property
     def shape(self) -> tuple:
         """The common shape of the arrays."""

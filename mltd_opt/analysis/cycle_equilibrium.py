@@ -20,7 +20,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from mltd_opt.analysis import tv_policy
-from mltd_opt.analysis.conditions import Conditions
 from mltd_opt.case import resolve
 
 __all__ = ["SPLIT_NODES", "SplitStates", "equilibrium_steps", "split_states", "at_split"]
@@ -183,10 +182,7 @@ def split_states(cfg, dtr, policy, sub, eq0, traction):
     base = _node_values(eq0, rw)[:, traction]
     values = np.repeat(base[:, :, None], k, axis=2)
     solve = np.flatnonzero(nodes != 0.0)
-    rep = lambda a: np.repeat(np.asarray(a, float)[:, None], solve.size, axis=1).ravel()  # noqa: E731
-    cond = Conditions.create(
-        *(rep(a) for a in (sub.speed_mps, sub.ax_mps2, sub.curvature_per_m, sub.grade_rad))
-    )
+    cond = sub.take(np.repeat(np.arange(n), solve.size))  # each step at each solved node
     x0 = np.repeat(np.asarray(eq0["x"])[traction], solve.size, axis=0)  # from zeta = 0's
     pts = equilibrium_steps(cfg, cond, np.tile(nodes[solve], n), x0)
     got = _node_values(pts, rw).reshape(-1, n, solve.size)
@@ -253,10 +249,7 @@ def at_split(cfg, dtr, policy, cond, eq0, zeta):
     reverted = np.zeros(zeta.size, bool)
     if idx.size == 0:
         return st, zeta, reverted
-    sub = Conditions.create(
-        *(np.asarray(a, float)[idx] for a in (cond.speed_mps, cond.ax_mps2,
-                                               cond.curvature_per_m, cond.grade_rad))
-    )  # fmt: skip
+    sub = cond.take(idx)
     pts = equilibrium_steps(cfg, sub, zeta[idx], np.asarray(eq0["x"])[idx])
     f_z = np.asarray(pts["tractive_force_n"], float)
     back = ~pts["steady_state"] & st["steady_state"][idx]

@@ -332,7 +332,7 @@ def simulate(cfg, cycle, policy: str = "zero") -> CycleResult:
     zeta = np.zeros(v.size)
     act_limited = np.zeros(v.size, bool)
     if traction.any():
-        sub = Conditions.create(*(a[traction] for a in (cond.speed_mps, ax, kappa, grade)))
+        sub = cond.take(traction)
         states = split_states(cfg, dtr, policy, sub, eq, traction) if eq else None
         split = tv_policy.choose_split(
             policy, cfg, dtr, sub, wl0[traction], wr0[traction], f_trac0[traction] * rw, states
