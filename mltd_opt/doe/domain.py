@@ -9,6 +9,7 @@ as the case's), so a design study over continuous fields pays no root solve a po
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 
 import numpy as np
@@ -24,9 +25,10 @@ _HOLD_CHECKS_MPS = (1.0, 45 / 3.6)  # driving_performance's: the bracket, the 45
 def pack_power_limits_w(pack, values: dict, soc: float):
     """The pack's discharge power limit with its fields ``values`` per point [W].
 
-    :meth:`~mltd_opt.battery.BatteryPack.max_discharge_power_w`, ``V_oc^2 / (4 (R_dis +
-    R_mg))``, with ``V_oc = n_s V_cell(SOC)`` and ``R_dis = (n_s / n_p) R_cell(SOC)`` from the
-    pack's own cell tables; the cell capacity does not enter it.
+    :meth:`~mltd_opt.battery.BatteryPack.max_discharge_power_w` itself, ``V_oc^2 / (4 (R_dis
+    + R_mg))``, on a copy of the pack whose fields are the points' arrays (the counts are not
+    re-validated as integers there: the DOE checked each point's range); the cell capacity
+    does not enter it.
 
     Parameters
     ----------
@@ -44,16 +46,13 @@ def pack_power_limits_w(pack, values: dict, soc: float):
         P_b,max [W] (a float where ``values`` is empty).
     """
     from mltd_opt.analysis.performance import battery_limit_w
-    from mltd_opt.numeric import interp_linear
 
     if not values:
         return battery_limit_w(pack, soc)
-    n_s = np.asarray(values.get("n_series", pack.n_series), float)
-    n_p = np.asarray(values.get("n_parallel", pack.n_parallel), float)
-    r_mg = np.asarray(values.get("r_mg_ohm", pack.r_mg_ohm), float)
-    v_oc = n_s * interp_linear(soc, pack.soc_table, pack.voc_cell_table_v)
-    r_dis = (n_s / n_p) * interp_linear(soc, pack.soc_table, pack.r_dis_cell_table_ohm)
-    return np.asarray(v_oc * v_oc / (4.0 * (r_dis + r_mg)), float)
+    points = copy.copy(pack)
+    for name, value in values.items():
+        object.__setattr__(points, name, np.asarray(value, float))
+    return np.asarray(points.max_discharge_power_w(soc), float)
 
 
 def domain_reasons(
