@@ -12,7 +12,7 @@ and rate of ``[handling]``). The wheel torques are those the actuators' *actual*
   by the drivetrain's own relation, the one the steady analyses' operating point uses
   (:meth:`~mltd_opt.drivetrain.mltd.MLTDDrivetrain.wheel_operating_point`, with the gear
   train's loss model: the mesh losses' power-flow switching included), and the wheel torques
-  are that relation inverted at the actual machine torques and wheel spins (Newton steps).
+  are that relation inverted at the actual machine torques and wheel spins (chord steps).
 * ``open_differential``: M only; equal wheel torques, no yaw moment.
 * ``brake_tv``: M and two front brakes; the brake on the side the torque leaves applies dT,
   M makes up the drive torque (T_wl = eta_t r_m T_m/2 - T_bl, ...).
